@@ -1,0 +1,124 @@
+"""Compiled dynamics kernel shared by every analytic model.
+
+Both analytic models have kinetic energy that is a constant quadratic form of body
+velocities that are linear in θ̇: per leg, the elbow velocity ``v_a = u_i θ̇_i`` and
+the platform velocity ``v_b = J θ̇``,
+
+    T = ½ I_joint |θ̇|² + Σ_i ½ [v_a; v_b]^T [[k_aa, k_ab], [k_ab, ·]] [v_a; v_b]
+        + ½ k_bb |v_b|²,
+
+so ``M = Σ J_v^T K J_v`` and ``C = Σ J_v^T K J̇_v`` (+ damping), a factorisation for
+which ``Ṁ - 2C`` is skew-symmetric. The models differ only in the coefficients:
+
+* lumped (thesis eq. 3.59-3.68): rods split into point masses at their ends,
+  ``k_aa = m_rod`` per leg, ``k_ab = 0``, ``k_bb = 3 m_rod + m_platform``;
+* rigid (uniform slender rods, T_rod = m/6 (v_a² + v_a·v_b + v_b²)):
+  ``k_aa = 2 m_rod/3``, ``k_ab = m_rod/3`` per leg, ``k_bb = 2 m_rod + m_platform``.
+
+Gravity is the same for both: half the arm and one rod's mass at each elbow height,
+the platform and three rods' mass at the platform.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._jit import njit
+from .._kinematics_kernels import N_WORK, OK, W_U, W_W, inv3, kinematic_state
+
+# indices into the model parameter vector
+P_I_JOINT, P_K_AA, P_K_AB, P_K_BB, P_MG_ELBOW, P_MG_PLATFORM, P_DAMPING, P_G = range(8)
+N_PARAMS = 8
+
+
+@njit
+def model_terms(geom, params, theta, dtheta, work, p, jac, jdot, m_out, c_out, g_out, sing_tol):
+    """Mass matrix, Coriolis matrix (with damping) and gravity torque at ``(θ, θ̇)``.
+
+    Parameters
+    ----------
+    geom : (4,) [m]; params : (N_PARAMS,) model coefficients (see module docstring);
+    theta, dtheta : (3,) [rad], [rad/s]; work : (N_WORK, 3, 3) scratch;
+    p, jac, jdot : outputs of the kinematics (see ``kinematic_state``);
+    m_out : (3, 3) [kg m²]; c_out : (3, 3) [N m s/rad], bias = C θ̇; g_out : (3,) [N m],
+    the torque that holds the robot still.
+
+    Returns
+    -------
+    int : kinematics status (0 when the terms were computed).
+    """
+    status = kinematic_state(geom, theta, dtheta, work, p, jac, jdot, sing_tol)
+    if status != OK:
+        return status
+    u = work[W_U]
+    w = work[W_W]
+    rf = geom[2]
+    k_aa = params[P_K_AA]
+    k_ab = params[P_K_AB]
+    k_bb = params[P_K_BB]
+    for i in range(3):
+        for k in range(3):
+            mm = 0.0
+            cc = 0.0
+            for m in range(3):
+                mm += jac[m, i] * jac[m, k]
+                cc += jac[m, i] * jdot[m, k]
+            m_out[i, k] = k_bb * mm
+            c_out[i, k] = k_bb * cc
+        m_out[i, i] += params[P_I_JOINT] + k_aa * rf * rf
+        c_out[i, i] += params[P_DAMPING]
+    if k_ab != 0.0:
+        for i in range(3):
+            for k in range(3):
+                uj = u[i, 0] * jac[0, k] + u[i, 1] * jac[1, k] + u[i, 2] * jac[2, k]
+                ujd = u[i, 0] * jdot[0, k] + u[i, 1] * jdot[1, k] + u[i, 2] * jdot[2, k]
+                m_out[i, k] += k_ab * uj
+                m_out[k, i] += k_ab * uj
+                c_out[i, k] += k_ab * ujd
+                # J^T w_i θ̇_i goes into column i
+                jw = jac[0, k] * w[i, 0] + jac[1, k] * w[i, 1] + jac[2, k] * w[i, 2]
+                c_out[k, i] += k_ab * jw * dtheta[i]
+    g = params[P_G]
+    for i in range(3):
+        g_out[i] = (
+            -params[P_MG_ELBOW] * g * rf * math.cos(theta[i])
+            + params[P_MG_PLATFORM] * g * jac[2, i]
+        )
+    return OK
+
+
+@njit
+def solve3(a, b, work_inv, out):
+    """``out = a⁻¹ b`` for a 3x3 ``a``; returns False when ``a`` is singular."""
+    det = inv3(a, work_inv)
+    if det == 0.0:
+        return False
+    for i in range(3):
+        out[i] = work_inv[i, 0] * b[0] + work_inv[i, 1] * b[1] + work_inv[i, 2] * b[2]
+    return True
+
+
+@njit
+def terms_batch(geom, params, theta, dtheta, m_out, c_out, g_out, status_out, sing_tol):
+    """``model_terms`` over a batch: theta, dtheta (N, 3) -> M, C (N, 3, 3), G (N, 3)."""
+    work = np.empty((N_WORK, 3, 3))
+    p = np.empty(3)
+    jac = np.empty((3, 3))
+    jdot = np.empty((3, 3))
+    for n in range(theta.shape[0]):
+        status_out[n] = model_terms(
+            geom,
+            params,
+            theta[n],
+            dtheta[n],
+            work,
+            p,
+            jac,
+            jdot,
+            m_out[n],
+            c_out[n],
+            g_out[n],
+            sing_tol,
+        )

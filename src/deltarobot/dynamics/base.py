@@ -1,0 +1,101 @@
+"""The analytic-model interface and its shared implementation.
+
+``M(θ) θ̈ + C(θ, θ̇) θ̇ + G(θ) = τ`` with SI units; ``C`` includes the viscous joint
+damping (thesis eq. 3.66) and ``G`` is the torque that holds the robot still.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..kinematics import DIRECT_SINGULARITY_TOL, _raise_for_status, as_vectors
+from ..robot import DeltaRobot
+from . import _kernels as K
+
+FloatArray = NDArray[np.float64]
+
+
+class AnalyticModel:
+    """Shared implementation of the model interface over the compiled kernel.
+
+    Subclasses set the coefficient vector through :meth:`_coefficients`. Every method
+    accepts a single configuration, shape (3,), or a batch, shape (..., 3).
+    """
+
+    def __init__(self, robot: DeltaRobot) -> None:
+        self.robot = robot
+        self.params = self._coefficients(robot)
+
+    @staticmethod
+    def _coefficients(robot: DeltaRobot) -> FloatArray:
+        raise NotImplementedError
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.robot.name!r})"
+
+    def terms(
+        self, theta: ArrayLike, theta_dot: ArrayLike | None = None
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """``(M, C, G)`` at ``(θ, θ̇)``: shapes (..., 3, 3), (..., 3, 3), (..., 3).
+
+        Raises
+        ------
+        ValueError, UnreachableError, SingularityError
+            Bad input, a pose the forearms cannot close, or a direct singularity.
+        """
+        th = as_vectors(theta, "theta", "rad")
+        td = np.zeros_like(th) if theta_dot is None else as_vectors(theta_dot, "theta_dot", "rad/s")
+        th, td = np.broadcast_arrays(th, td)
+        flat = np.ascontiguousarray(th.reshape(-1, 3))
+        flat_d = np.ascontiguousarray(td.reshape(-1, 3))
+        n = flat.shape[0]
+        m = np.empty((n, 3, 3))
+        c = np.empty((n, 3, 3))
+        g = np.empty((n, 3))
+        status = np.empty(n, dtype=np.int64)
+        K.terms_batch(
+            self.robot.geometry(),
+            self.params,
+            flat,
+            flat_d,
+            m,
+            c,
+            g,
+            status,
+            DIRECT_SINGULARITY_TOL,
+        )
+        _raise_for_status(status, flat, th.shape, "theta", self.robot)
+        lead = th.shape[:-1]
+        return m.reshape(*lead, 3, 3), c.reshape(*lead, 3, 3), g.reshape(*lead, 3)
+
+    def mass_matrix(self, theta: ArrayLike) -> FloatArray:
+        """Joint-space inertia ``M(θ)`` [kg m²], shape (..., 3, 3), symmetric positive definite."""
+        return self.terms(theta)[0]
+
+    def coriolis(self, theta: ArrayLike, theta_dot: ArrayLike) -> FloatArray:
+        """``C(θ, θ̇)`` [N m s/rad], (..., 3, 3): the bias torque is ``C @ θ̇`` (damping included)."""
+        return self.terms(theta, theta_dot)[1]
+
+    def gravity(self, theta: ArrayLike) -> FloatArray:
+        """Holding torque against gravity ``G(θ)`` [N m], shape (..., 3)."""
+        return self.terms(theta)[2]
+
+    def inverse_dynamics(
+        self, theta: ArrayLike, theta_dot: ArrayLike, theta_ddot: ArrayLike
+    ) -> FloatArray:
+        """Joint torques ``τ = M θ̈ + C θ̇ + G`` [N m], shape (..., 3)."""
+        m, c, g = self.terms(theta, theta_dot)
+        qd = as_vectors(theta_dot, "theta_dot", "rad/s")
+        qdd = as_vectors(theta_ddot, "theta_ddot", "rad/s^2")
+        return np.einsum("...ij,...j->...i", m, qdd) + np.einsum("...ij,...j->...i", c, qd) + g
+
+    def forward_dynamics(
+        self, theta: ArrayLike, theta_dot: ArrayLike, tau: ArrayLike
+    ) -> FloatArray:
+        """Joint accelerations ``θ̈ = M⁻¹ (τ - C θ̇ - G)`` [rad/s²], shape (..., 3)."""
+        m, c, g = self.terms(theta, theta_dot)
+        qd = as_vectors(theta_dot, "theta_dot", "rad/s")
+        t = as_vectors(tau, "tau", "N m")
+        rhs = t - np.einsum("...ij,...j->...i", c, qd) - g
+        return np.linalg.solve(m, rhs[..., None])[..., 0]
