@@ -1,13 +1,39 @@
 """The one place that configures numba.
 
 ``njit`` compiles with an on-disk cache so that only the first run pays the
-compilation; ``NUMBA_DISABLE_JIT=1`` turns every kernel back into plain Python
-for debugging and coverage.
+compilation; ``NUMBA_DISABLE_JIT=1`` turns every kernel back into plain Python for
+debugging and coverage.
+
+numba's cache checks only the source file of the function it compiled, not the
+kernels that function calls from other modules, so an edited kernel could be
+served stale from a caller's cache. The cache therefore lives in a directory named
+after a hash of every kernel module's source: any edit starts a fresh cache.
 """
 
 from __future__ import annotations
 
+import hashlib
+import os
+from pathlib import Path
+
 import numba
+
+
+def _cache_dir() -> str:
+    package = Path(__file__).resolve().parent
+    digest = hashlib.sha256()
+    for path in sorted(package.rglob("*.py")):
+        text = path.read_bytes()
+        if b"_jit import" in text or path.name == "_jit.py":
+            digest.update(path.relative_to(package).as_posix().encode())
+            digest.update(text)
+    root = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME", os.path.join(Path.home(), ".cache")), "deltarobot", "numba"
+    )
+    return os.path.join(root, f"{numba.__version__}-{digest.hexdigest()[:16]}")
+
+
+numba.config.CACHE_DIR = _cache_dir()
 
 njit = numba.njit(cache=True, nogil=True, fastmath=False, error_model="numpy")
 prange = numba.prange

@@ -1,0 +1,292 @@
+"""Compiled control laws: one dispatcher, scalar code over the three joints.
+
+:func:`control_law` is what the simulator's hot loop calls, at every RK4 stage
+(continuous controller) or at the sample instants (sampled controller). It allocates
+nothing; every intermediate is a scalar.
+
+Gain-vector layouts (float64), built by the ``vector()`` methods of the gains classes:
+
+* ``KIND_PD_GRAVITY``, ``KIND_COMPUTED_TORQUE``: ``[kp(3), kd(3)]``;
+* ``KIND_CSMC``: ``[Λ(3), K_pd(3), K_s(3), sw, sw_param]``;
+* ``KIND_RNFTSMC``: ``[α, β, k1, k2, k, η, b0, b1, b2, sw, sw_param, sw2, sw2_param]``;
+* ``KIND_ANFTSMC``, ``KIND_ANFTSMC_NORM``: as RNFTSMC with ``λ0, λ1, λ2`` in place of
+  ``b0, b1, b2``.
+
+``sw`` is a switching code ``SW_*`` and ``sw_param`` its parameter (see
+:class:`deltarobot.control.gains.Switching`).
+
+Internal states ``z``: none except ANFTSMC, whose estimates are
+``z = [b̂0_1, b̂0_2, b̂0_3, b̂1_1, b̂1_2, b̂1_3, b̂2_1, b̂2_2, b̂2_3]`` per joint (9 states)
+or ``z = [b̂0, b̂1, b̂2]`` in the norm form of appendix E (3 states).
+"""
+
+from __future__ import annotations
+
+import math
+
+from .._jit import njit
+
+# controller kinds
+KIND_PD_GRAVITY = 0
+KIND_COMPUTED_TORQUE = 1
+KIND_CSMC = 2
+KIND_RNFTSMC = 3
+KIND_ANFTSMC = 4
+KIND_ANFTSMC_NORM = 5
+
+#: number of internal states per kind
+N_STATES = (0, 0, 0, 0, 9, 3)
+
+# return codes
+OK = 0
+UNKNOWN_KIND = 1
+
+# switching functions
+SW_SIGN = 0
+SW_SATURATION = 1
+SW_TANH = 2
+SW_ARCTAN = 3
+
+# PD / computed torque gain layout
+PD_KP, PD_KD, PD_N = 0, 3, 6
+# CSMC gain layout
+CS_LAM, CS_KPD, CS_KS, CS_SW, CS_SWP, CS_N = 0, 3, 6, 9, 10, 11
+# NFTSMC gain layout (X = known bounds b_i or adaptation rates λ_i)
+NF_ALPHA, NF_BETA, NF_K1, NF_K2, NF_K, NF_ETA = range(6)
+NF_X0, NF_X1, NF_X2, NF_SW, NF_SWP, NF_SW2, NF_SWP2 = range(6, 13)
+NF_N = 13
+
+
+@njit
+def switch(code, param, x):
+    """The switching function ``code`` (``SW_*``) with parameter ``param`` at ``x``."""
+    if code == SW_TANH:
+        return math.tanh(x / param)
+    if code == SW_ARCTAN:
+        return math.atan(param * x)
+    if code == SW_SATURATION:
+        y = x / param
+        if y > 1.0:
+            return 1.0
+        if y < -1.0:
+            return -1.0
+        return y
+    if x > 0.0:
+        return 1.0
+    if x < 0.0:
+        return -1.0
+    return 0.0
+
+
+@njit
+def sig(x, p):
+    """``|x|^p sign(x)`` (thesis eq. 4.10); 0 at ``x = 0`` for ``p > 0``."""
+    if x > 0.0:
+        return x**p
+    if x < 0.0:
+        return -((-x) ** p)
+    return 0.0
+
+
+@njit
+def apow(x, p):
+    """``|x|^p`` for ``p > 0``, exactly 0 at ``x = 0``."""
+    ax = abs(x)
+    if ax == 0.0:
+        return 0.0
+    return ax**p
+
+
+@njit
+def _apply_model(m0, c0, g0, a0, a1, a2, v0, v1, v2, tau_out):
+    """``τ = M0 a + C0 v + G0`` for scalar vectors ``a``, ``v``."""
+    for i in range(3):
+        tau_out[i] = (
+            m0[i, 0] * a0
+            + m0[i, 1] * a1
+            + m0[i, 2] * a2
+            + c0[i, 0] * v0
+            + c0[i, 1] * v1
+            + c0[i, 2] * v2
+            + g0[i]
+        )
+
+
+@njit
+def _pd_gravity(gains, q, dq, qd, dqd, g0, tau_out, s_out):
+    for i in range(3):
+        e = q[i] - qd[i]
+        de = dq[i] - dqd[i]
+        tau_out[i] = g0[i] - gains[PD_KP + i] * e - gains[PD_KD + i] * de
+        s_out[i] = e
+
+
+@njit
+def _computed_torque(gains, q, dq, qd, dqd, ddqd, m0, c0, g0, tau_out, s_out):
+    e0 = q[0] - qd[0]
+    e1 = q[1] - qd[1]
+    e2 = q[2] - qd[2]
+    a0 = ddqd[0] - gains[PD_KD] * (dq[0] - dqd[0]) - gains[PD_KP] * e0
+    a1 = ddqd[1] - gains[PD_KD + 1] * (dq[1] - dqd[1]) - gains[PD_KP + 1] * e1
+    a2 = ddqd[2] - gains[PD_KD + 2] * (dq[2] - dqd[2]) - gains[PD_KP + 2] * e2
+    _apply_model(m0, c0, g0, a0, a1, a2, dq[0], dq[1], dq[2], tau_out)
+    s_out[0] = e0
+    s_out[1] = e1
+    s_out[2] = e2
+
+
+@njit
+def _csmc(gains, q, dq, qd, dqd, ddqd, m0, c0, g0, tau_out, s_out):
+    # q̇_r = q̇_d - Λ e, q̈_r = q̈_d - Λ ė, s = ė + Λ e (eq. 4.12-4.16)
+    l0 = gains[CS_LAM]
+    l1 = gains[CS_LAM + 1]
+    l2 = gains[CS_LAM + 2]
+    e0 = q[0] - qd[0]
+    e1 = q[1] - qd[1]
+    e2 = q[2] - qd[2]
+    de0 = dq[0] - dqd[0]
+    de1 = dq[1] - dqd[1]
+    de2 = dq[2] - dqd[2]
+    _apply_model(
+        m0,
+        c0,
+        g0,
+        ddqd[0] - l0 * de0,
+        ddqd[1] - l1 * de1,
+        ddqd[2] - l2 * de2,
+        dqd[0] - l0 * e0,
+        dqd[1] - l1 * e1,
+        dqd[2] - l2 * e2,
+        tau_out,
+    )
+    s_out[0] = de0 + l0 * e0
+    s_out[1] = de1 + l1 * e1
+    s_out[2] = de2 + l2 * e2
+    code = int(gains[CS_SW])
+    par = gains[CS_SWP]
+    for i in range(3):
+        s = s_out[i]
+        tau_out[i] -= gains[CS_KPD + i] * s + gains[CS_KS + i] * switch(code, par, s)
+
+
+@njit
+def _nftsmc(kind, gains, q, dq, qd, dqd, ddqd, z, m0, c0, g0, tau_out, zdot_out, s_out):
+    alpha = gains[NF_ALPHA]
+    beta = gains[NF_BETA]
+    k1 = gains[NF_K1]
+    k2 = gains[NF_K2]
+    k = gains[NF_K]
+    eta = gains[NF_ETA]
+    code = int(gains[NF_SW])
+    par = gains[NF_SWP]
+    code2 = int(gains[NF_SW2])
+    par2 = gains[NF_SWP2]
+    inv_bk2 = 1.0 / (beta * k2)
+
+    # the norm form needs ‖s‖, ‖e2‖, ‖q‖, ‖q̇‖ before any joint's gain is known
+    ns2 = 0.0
+    ne2 = 0.0
+    nq2 = 0.0
+    ndq2 = 0.0
+    for i in range(3):
+        e1 = q[i] - qd[i]
+        e2 = dq[i] - dqd[i]
+        s = e1 + k1 * sig(e1, alpha) + k2 * sig(e2, beta)  # eq. 4.24
+        s_out[i] = s
+        ns2 += s * s
+        ne2 += e2 * e2
+        nq2 += q[i] * q[i]
+        ndq2 += dq[i] * dq[i]
+    rho_norm = 0.0
+    if kind == KIND_ANFTSMC_NORM:
+        w = math.sqrt(ns2) * apow(math.sqrt(ne2), beta - 1.0)
+        nq = math.sqrt(nq2)
+        zdot_out[0] = gains[NF_X0] * w
+        zdot_out[1] = gains[NF_X1] * w * nq
+        zdot_out[2] = gains[NF_X2] * w * ndq2
+        rho_norm = z[0] + z[1] * nq + z[2] * ndq2 + eta
+
+    # a = q̈_d + v_eq + v_sw, τ = M0 a + C0 q̇ + G0 (eq. 4.43)
+    a0 = 0.0
+    a1 = 0.0
+    a2 = 0.0
+    for i in range(3):
+        e1 = q[i] - qd[i]
+        e2 = dq[i] - dqd[i]
+        s = s_out[i]
+        aq = abs(q[i])
+        dq2 = dq[i] * dq[i]
+        if kind == KIND_RNFTSMC:
+            rho = gains[NF_X0] + gains[NF_X1] * aq + gains[NF_X2] * dq2 + eta
+        elif kind == KIND_ANFTSMC:
+            rho = z[i] + z[3 + i] * aq + z[6 + i] * dq2 + eta
+            w = abs(s) * apow(e2, beta - 1.0)
+            zdot_out[i] = gains[NF_X0] * w
+            zdot_out[3 + i] = gains[NF_X1] * w * aq
+            zdot_out[6 + i] = gains[NF_X2] * w * dq2
+        else:
+            rho = rho_norm
+        v_eq = (
+            -inv_bk2
+            * apow(e2, 2.0 - beta)
+            * (1.0 + alpha * k1 * apow(e1, alpha - 1.0))
+            * switch(code2, par2, e2)
+        )
+        v_sw = -(k * s + rho * switch(code, par, s))
+        a = ddqd[i] + v_eq + v_sw
+        if i == 0:
+            a0 = a
+        elif i == 1:
+            a1 = a
+        else:
+            a2 = a
+    _apply_model(m0, c0, g0, a0, a1, a2, dq[0], dq[1], dq[2], tau_out)
+
+
+@njit
+def control_law(kind, gains, t, q, dq, qd, dqd, ddqd, z, m0, c0, g0, tau_out, zdot_out, s_out):
+    """Evaluate the built-in controller ``kind`` once.
+
+    Parameters
+    ----------
+    kind : int
+        ``KIND_*`` code.
+    gains : (n_gains,) float64
+        The gains' ``vector()`` (layout in the module docstring).
+    t : float
+        Time [s] (unused by the built-in laws; kept for time-varying ones).
+    q, dq : (3,) float64
+        Joint angles [rad] and rates [rad/s].
+    qd, dqd, ddqd : (3,) float64
+        Reference angles [rad], rates [rad/s], accelerations [rad/s²].
+    z : (n_states,) float64
+        Internal state (may be empty).
+    m0 : (3, 3) float64
+        Controller-model inertia M0(q) [kg m²].
+    c0 : (3, 3) float64
+        Controller-model Coriolis matrix, damping included: bias ``C0 q̇`` [N m].
+    g0 : (3,) float64
+        Controller-model gravity torque G0(q) [N m].
+    tau_out : (3,) float64, out
+        Joint torques [N m].
+    zdot_out : (n_states,) float64, out
+        Time derivative of ``z``.
+    s_out : (3,) float64, out
+        The sliding variable (tracking error ``q - q_d`` [rad] for the baselines).
+
+    Returns
+    -------
+    int
+        ``OK``, or ``UNKNOWN_KIND`` (outputs untouched).
+    """
+    if kind == KIND_CSMC:
+        _csmc(gains, q, dq, qd, dqd, ddqd, m0, c0, g0, tau_out, s_out)
+    elif kind == KIND_RNFTSMC or kind == KIND_ANFTSMC or kind == KIND_ANFTSMC_NORM:
+        _nftsmc(kind, gains, q, dq, qd, dqd, ddqd, z, m0, c0, g0, tau_out, zdot_out, s_out)
+    elif kind == KIND_COMPUTED_TORQUE:
+        _computed_torque(gains, q, dq, qd, dqd, ddqd, m0, c0, g0, tau_out, s_out)
+    elif kind == KIND_PD_GRAVITY:
+        _pd_gravity(gains, q, dq, qd, dqd, g0, tau_out, s_out)
+    else:
+        return UNKNOWN_KIND
+    return OK

@@ -1,0 +1,267 @@
+"""The controller protocol and the shared implementation of the built-in controllers.
+
+A controller maps the measured state, one reference sample, its internal state ``z``
+and the controller model's terms ``(M0, C0, G0)`` to joint torques, and declares the
+derivative of ``z`` so that the simulator can integrate it, either together with the
+plant at every RK4 stage (continuous, as Simulink's ode4 does) or at sample instants.
+
+Built-in controllers carry ``kind`` and ``gain_vector`` for the compiled path
+(:func:`deltarobot.control._kernels.control_law`); their Python methods call the same
+kernel, so both paths give the same numbers. User controllers implement
+:class:`Controller` in Python and run on the simulator's generic path.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import _kernels as K
+
+FloatArray = NDArray[np.float64]
+
+#: ``(M0, C0, G0)``: inertia (3, 3) [kg m²], Coriolis matrix with damping (3, 3) so that
+#: the bias torque is ``C0 @ dq`` [N m], gravity torque (3,) [N m], from the
+#: controller's model (which may differ from the plant).
+ModelTerms = tuple[FloatArray, FloatArray, FloatArray]
+
+
+def _vec3(name: str, value: ArrayLike) -> FloatArray:
+    arr = np.asarray(value, dtype=np.float64)
+    if arr.shape != (3,):
+        raise ValueError(f"{name} must have shape (3,), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite, got {arr!r}")
+    return np.ascontiguousarray(arr)
+
+
+@dataclass(frozen=True)
+class ReferenceSample:
+    """The joint reference at one instant.
+
+    Parameters
+    ----------
+    q : (3,) desired joint angles [rad]
+    dq : (3,) desired joint rates [rad/s]
+    ddq : (3,) desired joint accelerations [rad/s²]
+
+    Raises
+    ------
+    ValueError
+        A field is not a finite 3-vector.
+    """
+
+    q: FloatArray
+    dq: FloatArray
+    ddq: FloatArray
+
+    def __post_init__(self) -> None:
+        for name in ("q", "dq", "ddq"):
+            object.__setattr__(self, name, _vec3(f"ReferenceSample.{name}", getattr(self, name)))
+
+
+def check_model_terms(model_terms: Any) -> ModelTerms:
+    """Validate ``(M0, C0, G0)`` and return them as contiguous float64 arrays.
+
+    Raises
+    ------
+    ValueError
+        Not a triple of shapes (3, 3), (3, 3), (3,) with finite entries.
+    """
+    try:
+        m0, c0, g0 = model_terms
+    except (TypeError, ValueError):
+        raise ValueError("model_terms must be the triple (M0 (3, 3), C0 (3, 3), G0 (3,))") from None
+    out = []
+    for name, value, shape in (("M0", m0, (3, 3)), ("C0", c0, (3, 3)), ("G0", g0, (3,))):
+        arr = np.ascontiguousarray(value, dtype=np.float64)
+        if arr.shape != shape:
+            raise ValueError(f"model_terms {name} must have shape {shape}, got {arr.shape}")
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"model_terms {name} must be finite")
+        out.append(arr)
+    return out[0], out[1], out[2]
+
+
+@runtime_checkable
+class Controller(Protocol):
+    """What the simulator needs from a controller (user ones run on the generic path).
+
+    ``z`` has shape ``(n_states,)``; ``ref`` is a :class:`ReferenceSample`;
+    ``model_terms`` is ``(M0, C0, G0)`` evaluated by the simulator at ``(q, dq)`` from
+    the controller's model. ``output`` returns τ (3,) [N m]; ``state_derivative``
+    returns ż (n_states,). Both must be pure functions of their arguments.
+    """
+
+    @property
+    def n_states(self) -> int:
+        """Number of internal states (a plain class attribute satisfies this too)."""
+        ...
+
+    def initial_state(self) -> FloatArray: ...
+
+    def output(
+        self,
+        t: float,
+        q: FloatArray,
+        dq: FloatArray,
+        ref: ReferenceSample,
+        z: FloatArray,
+        model_terms: ModelTerms,
+    ) -> FloatArray: ...
+
+    def state_derivative(
+        self,
+        t: float,
+        q: FloatArray,
+        dq: FloatArray,
+        ref: ReferenceSample,
+        z: FloatArray,
+        model_terms: ModelTerms,
+    ) -> FloatArray: ...
+
+
+class CompiledController:
+    """Base class of the built-in controllers: one compiled kernel behind the protocol.
+
+    Subclasses set ``kind`` (a ``_kernels.KIND_*`` code) and ``name``. Attributes used by
+    the simulator's compiled path: ``kind`` (int), ``gain_vector`` (float64 array),
+    ``n_states`` (int), ``initial_state()``.
+    """
+
+    kind: int
+    name: str = "controller"
+
+    def __init__(self, gains: Any) -> None:
+        self.gains = gains
+        self._gain_vector = np.ascontiguousarray(gains.vector(), dtype=np.float64)
+        self._gain_vector.setflags(write=False)
+
+    @property
+    def n_states(self) -> int:
+        """Number of internal states."""
+        return K.N_STATES[self.kind]
+
+    @property
+    def gain_vector(self) -> FloatArray:
+        """The kernel's float64 gain vector (read-only)."""
+        return self._gain_vector
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        """Names of the internal states, for logs and figures."""
+        return ()
+
+    def initial_state(self) -> FloatArray:
+        """Internal state at t = 0, shape (n_states,)."""
+        return np.zeros(self.n_states)
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.gains!r})"
+
+    def evaluate(
+        self,
+        t: float,
+        q: ArrayLike,
+        dq: ArrayLike,
+        ref: ReferenceSample,
+        z: ArrayLike,
+        model_terms: ModelTerms,
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Torque, state derivative and sliding variable in one kernel call.
+
+        Parameters
+        ----------
+        t : float
+            Time [s].
+        q, dq : (3,)
+            Joint angles [rad] and rates [rad/s].
+        ref : ReferenceSample
+            Desired angles, rates and accelerations.
+        z : (n_states,)
+            Internal state.
+        model_terms : (M0, C0, G0)
+            Controller-model terms at ``(q, dq)``, see :data:`ModelTerms`.
+
+        Returns
+        -------
+        tau : (3,) [N m]; zdot : (n_states,); s : (3,) sliding variable (the tracking
+        error ``q - q_d`` [rad] for the baselines).
+
+        Raises
+        ------
+        ValueError
+            Wrong shapes or non-finite inputs.
+        """
+        if not isinstance(ref, ReferenceSample):
+            raise ValueError(f"ref must be a ReferenceSample, got {type(ref).__name__}")
+        q_ = _vec3("q", q)
+        dq_ = _vec3("dq", dq)
+        z_ = np.ascontiguousarray(z, dtype=np.float64)
+        if z_.shape != (self.n_states,):
+            raise ValueError(
+                f"z must have shape ({self.n_states},) for {type(self).__name__}, got {z_.shape}"
+            )
+        m0, c0, g0 = check_model_terms(model_terms)
+        tau = np.empty(3)
+        zdot = np.empty(self.n_states)
+        s = np.empty(3)
+        status = K.control_law(
+            self.kind,
+            self._gain_vector,
+            float(t),
+            q_,
+            dq_,
+            ref.q,
+            ref.dq,
+            ref.ddq,
+            z_,
+            m0,
+            c0,
+            g0,
+            tau,
+            zdot,
+            s,
+        )
+        if status != K.OK:  # pragma: no cover - kinds are fixed by the subclasses
+            raise ValueError(f"unknown controller kind {self.kind}")
+        return tau, zdot, s
+
+    def output(
+        self,
+        t: float,
+        q: ArrayLike,
+        dq: ArrayLike,
+        ref: ReferenceSample,
+        z: ArrayLike,
+        model_terms: ModelTerms,
+    ) -> FloatArray:
+        """Joint torques τ (3,) [N m]; arguments as :meth:`evaluate`."""
+        return self.evaluate(t, q, dq, ref, z, model_terms)[0]
+
+    def state_derivative(
+        self,
+        t: float,
+        q: ArrayLike,
+        dq: ArrayLike,
+        ref: ReferenceSample,
+        z: ArrayLike,
+        model_terms: ModelTerms,
+    ) -> FloatArray:
+        """ż (n_states,); arguments as :meth:`evaluate`."""
+        return self.evaluate(t, q, dq, ref, z, model_terms)[1]
+
+    def sliding_variable(
+        self,
+        t: float,
+        q: ArrayLike,
+        dq: ArrayLike,
+        ref: ReferenceSample,
+        z: ArrayLike,
+        model_terms: ModelTerms,
+    ) -> FloatArray:
+        """Sliding variable s (3,) (tracking error for the baselines); as :meth:`evaluate`."""
+        return self.evaluate(t, q, dq, ref, z, model_terms)[2]

@@ -1,0 +1,123 @@
+"""Tracking metrics, computed here and nowhere else.
+
+Every metric is a pure function of time series; :func:`compute` gathers them for a
+run. Definitions (also in docs/metrics.md):
+
+* RMS joint error [rad] and RMS end-effector error per axis [m] over ``t >= t_steady``
+  (2 s by default, the thesis's "steady state before 2 s");
+* convergence time [s]: the earliest time after which every joint error stays below
+  ``tol`` (5e-3 rad by default; the thesis's 2e-3 rad is an RMS, its peaks are larger),
+  ``inf`` if the errors never settle;
+* maximum joint and end-effector errors over ``t >= t_steady``;
+* peak and RMS torque per joint [N m] over the whole run;
+* chattering index [N m/s]: mean over the joints of the total variation of τ per
+  second over ``t >= t_steady``;
+* control energy [J]: ``∫ Σ |τ_i θ̇_i| dt``, the mechanical work the motors deliver.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+T_STEADY = 2.0  # s
+CONVERGENCE_TOL = 5e-3  # rad
+
+
+@dataclass(frozen=True)
+class Metrics:
+    """Metrics of one run; arrays are per joint or per axis (x, y, z)."""
+
+    rms_joint_error_rad: list[float]
+    rms_xyz_error_m: list[float]
+    max_joint_error_rad: list[float]
+    max_xyz_error_m: list[float]
+    convergence_time_s: float
+    peak_torque_Nm: list[float]
+    rms_torque_Nm: list[float]
+    chattering_Nm_per_s: float
+    control_energy_J: float
+    t_steady_s: float
+    convergence_tol_rad: float
+
+    def to_dict(self) -> dict[str, object]:
+        """Plain JSON-ready dictionary (``inf`` stays a float; json writes it as Infinity)."""
+        return asdict(self)
+
+
+def _steady(t: FloatArray, t_steady: float) -> NDArray[np.bool_]:
+    mask = t >= t_steady - 1e-12
+    if not mask.any():
+        raise ValueError(
+            f"the run ends at t={t[-1]:.6g} s, before the steady-state window t >= {t_steady} s; "
+            "run longer or lower t_steady"
+        )
+    return mask
+
+
+def rms(x: FloatArray, axis: int = 0) -> FloatArray:
+    """Root mean square along ``axis``."""
+    return np.sqrt(np.mean(np.square(x), axis=axis))
+
+
+def convergence_time(t: FloatArray, error: FloatArray, tol: float = CONVERGENCE_TOL) -> float:
+    """Earliest time after which every ``|error|`` (N, 3) stays below ``tol``; inf if never."""
+    outside = np.any(np.abs(error) >= tol, axis=1)
+    if not outside.any():
+        return float(t[0])
+    last = int(np.flatnonzero(outside)[-1])
+    return float(t[last + 1]) if last + 1 < t.size else float("inf")
+
+
+def chattering_index(t: FloatArray, tau: FloatArray) -> float:
+    """Mean over joints of the total variation of ``tau`` (N, 3) per second [N m/s]."""
+    duration = t[-1] - t[0]
+    if duration <= 0:
+        return 0.0
+    return float(np.mean(np.sum(np.abs(np.diff(tau, axis=0)), axis=0)) / duration)
+
+
+def control_energy(t: FloatArray, tau: FloatArray, dq: FloatArray) -> float:
+    """Mechanical work delivered by the motors, ``∫ Σ |τ_i θ̇_i| dt`` [J]."""
+    power = np.sum(np.abs(tau * dq), axis=1)
+    return float(np.sum(0.5 * (power[1:] + power[:-1]) * np.diff(t)))
+
+
+def compute(
+    t: FloatArray,
+    q: FloatArray,
+    q_ref: FloatArray,
+    dq: FloatArray,
+    tau: FloatArray,
+    p: FloatArray,
+    p_ref: FloatArray,
+    t_steady: float = T_STEADY,
+    tol: float = CONVERGENCE_TOL,
+) -> Metrics:
+    """All metrics of a run from its time series (each (N, 3), ``t`` (N,)) [s, rad, N m, m].
+
+    Raises
+    ------
+    ValueError
+        The run is shorter than ``t_steady``.
+    """
+    steady = _steady(t, t_steady)
+    e = q - q_ref
+    ep = p - p_ref
+    return Metrics(
+        rms_joint_error_rad=rms(e[steady]).tolist(),
+        rms_xyz_error_m=rms(ep[steady]).tolist(),
+        max_joint_error_rad=np.max(np.abs(e[steady]), axis=0).tolist(),
+        max_xyz_error_m=np.max(np.abs(ep[steady]), axis=0).tolist(),
+        convergence_time_s=convergence_time(t, e, tol),
+        peak_torque_Nm=np.max(np.abs(tau), axis=0).tolist(),
+        rms_torque_Nm=rms(tau).tolist(),
+        chattering_Nm_per_s=chattering_index(t[steady], tau[steady]),
+        control_energy_J=control_energy(t, tau, dq),
+        t_steady_s=float(t_steady),
+        convergence_tol_rad=float(tol),
+    )

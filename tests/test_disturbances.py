@@ -1,0 +1,172 @@
+import math
+
+import numpy as np
+import pytest
+
+import deltarobot as dr
+from deltarobot import disturbances as D
+
+# --------------------------------------------------------------------------- torques
+
+
+def test_thesis_disturbance_by_hand():
+    d = D.ThesisDisturbance()
+    # t = 0: sines vanish, cosines are 1 -> (16, 21, 27) N in
+    # t = 0.2: sin(0.5 pi) = 1, cos(pi) = -1 -> (26 - 16, 21 - 21, 19 - 27) = (10, 0, -8) N in
+    # t = 0.6: sin(1.5 pi) = -1, cos(3 pi) = -1 -> (-42, -42, -46) N in
+    tau = d.torque(np.array([0.0, 0.2, 0.6]))
+    expected = np.array(
+        [[0.4064, 0.5334, 0.6858], [0.254, 0.0, -0.2032], [-1.0668, -1.0668, -1.1684]]
+    )
+    np.testing.assert_allclose(tau, expected, atol=1e-12)
+    assert tau.shape == (3, 3)
+
+
+def test_thesis_disturbance_formula_and_scale():
+    t = np.linspace(0.0, 3.0, 301)
+    s, c = np.sin(2.5 * np.pi * t), np.cos(5 * np.pi * t)
+    nin = np.stack([26 * s + 16 * c, 21 * c + 21 * s, 19 * s + 27 * c], axis=1)
+    np.testing.assert_allclose(D.ThesisDisturbance().torque(t), 0.0254 * nin, atol=1e-12)
+    np.testing.assert_allclose(
+        D.ThesisDisturbance(scale=2.5).torque(t), 2.5 * 0.0254 * nin, atol=1e-12
+    )
+    assert isinstance(D.ThesisDisturbance(), D.TorqueDisturbance)
+    with pytest.raises(ValueError, match=r"ThesisDisturbance.scale must be a finite number >= 0"):
+        D.ThesisDisturbance(scale=-1.0)
+
+
+def test_sinusoidal_per_joint_phases_and_scaling():
+    d = D.SinusoidalDisturbance(
+        amplitudes=[[1.0, 0.0], [0.0, 2.0], [0.5, 0.5]],
+        frequencies=[1.0, 3.0],
+        phases=[[0.0, 0.0], [0.0, math.pi / 2], [math.pi, 0.0]],
+    )
+    t = np.array([0.1, 0.37])
+    tau = d.torque(t)
+    w1, w3 = 2 * np.pi * t, 6 * np.pi * t
+    np.testing.assert_allclose(tau[:, 0], np.sin(w1))
+    np.testing.assert_allclose(tau[:, 1], 2 * np.cos(w3))
+    np.testing.assert_allclose(tau[:, 2], -0.5 * np.sin(w1) + 0.5 * np.sin(w3), atol=1e-15)
+    np.testing.assert_allclose(d.scaled(-2.0).torque(t), -2.0 * tau)
+    hash(d)  # stored as tuples: usable as a key
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "fragment"),
+    [
+        (
+            {"amplitudes": [[1.0], [1.0]], "frequencies": [1.0]},
+            r"amplitudes must have shape \(3, 1\)",
+        ),
+        ({"amplitudes": [[1.0]] * 3, "frequencies": [-1.0]}, r"frequencies must be >= 0"),
+        ({"amplitudes": [[1.0]] * 3, "frequencies": []}, r"frequencies must have shape \(k,\)"),
+        ({"amplitudes": [[1.0]] * 3, "frequencies": [1.0], "phases": [0, 1]}, r"phases must"),
+        ({"amplitudes": [[math.nan]] * 3, "frequencies": [1.0]}, r"amplitudes must be finite"),
+    ],
+)
+def test_sinusoidal_validation(kwargs, fragment):
+    with pytest.raises(ValueError, match=fragment):
+        D.SinusoidalDisturbance(**kwargs)
+
+
+# --------------------------------------------------------------------------- payload, model
+
+
+def test_payload_square_wave():
+    # on while frac(t / period + phase) < duty: here for t mod 2 in [1.8, 2) U [0, 0.3)
+    w = D.PayloadSquareWave(mass=0.4, period=2.0, duty=0.25, phase=0.1)
+    m = w.mass_at([0.0, 0.29, 0.31, 1.79, 1.81, 2.2, 4.35])
+    np.testing.assert_allclose(m, [0.4, 0.4, 0.0, 0.0, 0.4, 0.4, 0.0])
+    t = np.linspace(0.0, 10.0, 100001)[:-1]
+    assert w.mass_at(t).mean() == pytest.approx(0.25 * 0.4, rel=1e-3)
+    np.testing.assert_array_equal(D.PayloadSquareWave(0.4, 1.0, duty=0.0).mass_at(t), 0.0)
+    np.testing.assert_array_equal(D.PayloadSquareWave(0.4, 1.0, duty=1.0).mass_at(t), 0.4)
+    for kwargs, field in [
+        ({"mass": -1.0, "period": 1.0}, "mass"),
+        ({"mass": 1.0, "period": 0.0}, "period"),
+        ({"mass": 1.0, "period": 1.0, "duty": 1.5}, "duty"),
+    ]:
+        with pytest.raises(ValueError, match=f"PayloadSquareWave.{field}"):
+            D.PayloadSquareWave(**kwargs)
+
+
+def test_model_mismatch_scales_masses_and_inertia():
+    robot = dr.presets.clavel1991()
+    mm = D.ModelMismatch(mass_scale=1.2, inertia_scale=0.5, damping_scale=3.0, payload=0.05)
+    true = mm.apply(robot)
+    assert true.m_arm == pytest.approx(1.2 * 0.1)
+    assert true.m_rod == pytest.approx(1.2 * 0.0225)
+    assert true.m_elbow == pytest.approx(1.2 * 0.018)
+    assert true.m_platform == pytest.approx(1.2 * 0.1 + 0.05)
+    assert true.motor_inertia == pytest.approx(0.5e-4)
+    assert true.damping == 0.0
+    for field in ("f", "e", "rf", "re", "gravity", "theta_min", "theta_max", "name"):
+        assert getattr(true, field) == getattr(robot, field)
+    assert D.ModelMismatch().apply(robot) == robot
+    thesis = dr.presets.thesis()
+    assert D.ModelMismatch(damping_scale=2.0).apply(thesis).damping == pytest.approx(
+        2 * thesis.damping
+    )
+    with pytest.raises(ValueError, match="singular"):
+        D.ModelMismatch(mass_scale=0.0, inertia_scale=0.0).apply(thesis)
+    with pytest.raises(ValueError, match=r"ModelMismatch.inertia_scale .* got -0.1"):
+        D.ModelMismatch(inertia_scale=-0.1)
+
+
+# --------------------------------------------------------------------------- measurement
+
+
+def test_sensor_noise():
+    noise = D.SensorNoise(std_rad=1e-3, seed=7)
+    a, b = noise.sample(20000), noise.sample(20000)
+    assert a.shape == (20000, 3)
+    np.testing.assert_array_equal(a, b)  # same seed, same samples
+    np.testing.assert_allclose(a.std(axis=0), 1e-3, rtol=0.05)
+    np.testing.assert_allclose(a.mean(axis=0), 0.0, atol=5e-5)
+    rng = np.random.default_rng(1)
+    c = noise.sample(10, rng)
+    np.testing.assert_array_equal(c, np.random.default_rng(1).normal(size=(10, 3)) * 1e-3)
+    np.testing.assert_array_equal(D.SensorNoise(0.0).sample(4), np.zeros((4, 3)))
+    with pytest.raises(ValueError, match=r"SensorNoise.std_rad"):
+        D.SensorNoise(std_rad=-1.0)
+    with pytest.raises(ValueError, match=r"SensorNoise.seed"):
+        D.SensorNoise(std_rad=1.0, seed=1.5)
+    with pytest.raises(ValueError, match="n must be a whole number"):
+        noise.sample(-1)
+
+
+def test_quantization():
+    qz = D.Quantization(counts_per_rev=4)
+    assert qz.resolution == pytest.approx(math.pi / 2)
+    np.testing.assert_allclose(qz.apply([0.8, -0.7, 2.4]), [math.pi / 2, 0.0, math.pi])
+    fine = D.Quantization(2**16)
+    q = np.random.default_rng(0).uniform(-1.5, 1.5, (100, 3))
+    out = fine.apply(q)
+    assert out.shape == q.shape
+    assert np.abs(out - q).max() <= fine.resolution / 2 + 1e-15
+    counts = out / fine.resolution
+    np.testing.assert_allclose(counts, np.round(counts), atol=1e-9)
+    np.testing.assert_array_equal(fine.apply(out), out)
+    with pytest.raises(ValueError, match="counts_per_rev must be a whole number >= 1"):
+        D.Quantization(0)
+
+
+def test_measurement_delay_in_samples():
+    assert D.MeasurementDelay(0.005).samples(0.001) == 5
+    assert D.MeasurementDelay(0.0052).samples(0.001) == 5
+    assert D.MeasurementDelay(0.0048).samples(0.001) == 5
+    assert D.MeasurementDelay(0.0).samples(0.001) == 0
+    with pytest.raises(ValueError, match="period must be a finite number > 0"):
+        D.MeasurementDelay(0.01).samples(0.0)
+    with pytest.raises(ValueError, match=r"MeasurementDelay.seconds"):
+        D.MeasurementDelay(-0.01)
+
+
+def test_torque_limit():
+    lim = D.TorqueLimit(2.0)
+    tau = np.array([[-3.0, 1.0, 2.5], [0.0, -2.0, 5.0]])
+    np.testing.assert_array_equal(lim.apply(tau), [[-2.0, 1.0, 2.0], [0.0, -2.0, 2.0]])
+    np.testing.assert_array_equal(D.TorqueLimit(math.inf).apply(tau), tau)
+    for bad in (0.0, -1.0, math.nan, "x"):
+        with pytest.raises(ValueError, match=r"TorqueLimit.limit_Nm must be a number > 0"):
+            D.TorqueLimit(bad)
