@@ -1,0 +1,149 @@
+"""``deltarobot run``, ``compare`` and ``scenarios``: the thesis experiment and its variants."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import time
+from pathlib import Path
+from typing import Any
+
+from .. import control, trajectories
+from ..report.tables import metrics_rows, text_table
+from ..scenarios import PlantKind, Scenario, builtin_names, load_scenario
+from ..sim import simulate
+
+
+def add_scenario_options(p: argparse.ArgumentParser) -> None:
+    """The options shared by every command that runs a scenario."""
+    p.add_argument(
+        "scenario",
+        nargs="?",
+        default="thesis-circle",
+        help="built-in scenario name or path to a TOML file (default: thesis-circle)",
+    )
+    p.add_argument("--trajectory", choices=trajectories.NAMES, help="replace the trajectory")
+    p.add_argument("--plant", choices=[k.value for k in PlantKind], help="replace the plant model")
+    p.add_argument("--duration", type=float, metavar="S", help="simulated time [s]")
+
+
+def scenario_from_args(args: argparse.Namespace) -> Scenario:
+    """The scenario named on the command line with its overrides applied."""
+    sc = load_scenario(args.scenario)
+    changes: dict[str, Any] = {}
+    if args.trajectory:
+        changes["trajectory"] = trajectories.get(args.trajectory)
+    if args.plant:
+        changes["plant"] = PlantKind(args.plant)
+    if args.duration:
+        changes["duration"] = args.duration
+    return dataclasses.replace(sc, **changes) if changes else sc
+
+
+def default_out(scenario: Scenario, tag: str) -> Path:
+    """A fresh run folder under ``runs/``."""
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    base = Path("runs") / f"{stamp}-{scenario.name}-{tag}"
+    path, n = base, 1
+    while path.exists():
+        n += 1
+        path = base.with_name(f"{base.name}-{n}")
+    return path
+
+
+def _run(args: argparse.Namespace) -> int:
+    from ..report.run_report import save_run
+
+    sc = scenario_from_args(args)
+    if args.controller:
+        sc = sc.with_controller(args.controller)
+    print(
+        f"deltarobot run: {sc.name}, controller {sc.controller_name}, plant {sc.plant.value}, "
+        f"{sc.mode.value} control, {sc.duration:g} s at dt = {sc.dt:g} s"
+    )
+    result = simulate(sc)
+    out = Path(args.out) if args.out else default_out(sc, sc.controller_name)
+    save_run(result, sc, out)
+    header, rows = metrics_rows({sc.controller_name: result.metrics})
+    print(text_table(header, rows))
+    wall = result.info["wall_time_s"]
+    print(
+        f"simulated {sc.duration:g} s in {wall:.2f} s ({1e3 * wall / sc.duration:.1f} ms per "
+        f"simulated second, set-up included); results in {out}/"
+    )
+    return 0
+
+
+def _compare(args: argparse.Namespace) -> int:
+    from ..report.figures import compare_figures
+    from ..report.tables import markdown_table
+
+    base = scenario_from_args(args)
+    names = [n.strip() for n in args.controllers.split(",") if n.strip()]
+    unknown = [n for n in names if n not in control.NAMES]
+    if unknown:
+        raise SystemExit(
+            f"deltarobot compare: unknown controller(s) {unknown}; "
+            f"choose from {', '.join(control.NAMES)}"
+        )
+    results = {}
+    for name in names:
+        results[name] = simulate(base.with_controller(name))
+    out = Path(args.out) if args.out else default_out(base, "compare")
+    out.mkdir(parents=True, exist_ok=True)
+    for name, res in results.items():
+        res.save(out / name)
+    compare_figures(list(results.values()), list(results), out)
+    header, rows = metrics_rows({k: r.metrics for k, r in results.items()})
+    print(text_table(header, rows))
+    (out / "compare.md").write_text(
+        f"# Comparison on `{base.name}`\n\n" + markdown_table(header, rows) + "\n"
+    )
+    print(f"figures and tables in {out}/")
+    return 0
+
+
+def _scenarios(args: argparse.Namespace) -> int:
+    for name in builtin_names():
+        sc = load_scenario(name)
+        print(
+            f"{name:24s} {sc.controller_name:16s} {sc.plant.value:7s} {sc.mode.value:10s} "
+            f"{sc.duration:g} s"
+        )
+    if args.show:
+        print(load_scenario(args.show).to_toml())
+    return 0
+
+
+def register(sub: Any) -> None:
+    """Add ``run``, ``compare`` and ``scenarios``."""
+    p = sub.add_parser(
+        "run",
+        help="run a scenario (default: the thesis experiment) and save data, figures, report",
+        description="Simulate a scenario, print its metrics and write timeseries.csv, "
+        "metrics.json, figures and report.md into --out (default: a new folder under runs/).",
+    )
+    add_scenario_options(p)
+    p.add_argument(
+        "--controller", choices=control.NAMES, help="replace the controller (named gain set)"
+    )
+    p.add_argument("--out", metavar="DIR", help="output folder")
+    p.set_defaults(func=_run)
+
+    p = sub.add_parser(
+        "compare",
+        help="run several controllers on one scenario and overlay them",
+        description="One table and overlay figures (thesis Figs. 5.24-5.27).",
+    )
+    add_scenario_options(p)
+    p.add_argument(
+        "--controllers",
+        default="anftsmc,csmc,csmc-thesis",
+        help="comma-separated controller names (default: anftsmc,csmc,csmc-thesis)",
+    )
+    p.add_argument("--out", metavar="DIR", help="output folder")
+    p.set_defaults(func=_compare)
+
+    p = sub.add_parser("scenarios", help="list the built-in scenarios")
+    p.add_argument("--show", metavar="NAME", help="print one scenario as TOML")
+    p.set_defaults(func=_scenarios)

@@ -1,0 +1,1 @@
+"""Reports of simulation results: figures, animations and summaries (matplotlib lives here)."""

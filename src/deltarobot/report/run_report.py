@@ -1,0 +1,54 @@
+"""Everything a run leaves on disk: data, figures and a short Markdown report."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..scenarios import Scenario
+from ..sim.result import SimulationResult
+from . import figures
+from .tables import claims_table, markdown_table, metrics_rows, precision_claims
+
+
+def save_run(result: SimulationResult, scenario: Scenario, directory: str | Path) -> Path:
+    """Write timeseries.csv, metrics.json, robot.json, scenario.toml, figures and report.md.
+
+    Returns the directory. Files are written whole or not at all (temporary + rename),
+    so an interrupted run never leaves a half-written file behind.
+    """
+    out = result.save(directory)
+    tmp = out / "scenario.toml.part"
+    tmp.write_text(scenario.to_toml())
+    tmp.replace(out / "scenario.toml")
+    pngs = figures.run_figures(result, out)
+    header, rows = metrics_rows({result.info.get("controller", "run"): result.metrics})
+    lines = [
+        f"# Run of scenario `{scenario.name}`",
+        "",
+        scenario.description,
+        "",
+        f"Controller `{scenario.controller_name}` ({scenario.mode.value}, model "
+        f"`{scenario.controller_model.value}`), plant `{scenario.plant.value}`, "
+        f"{scenario.duration:g} s at dt = {scenario.dt:g} s; wall time "
+        f"{result.info.get('wall_time_s', float('nan')):.2f} s.",
+        "",
+        "## Metrics",
+        "",
+        markdown_table(header, rows),
+        "",
+        "Joint and XY RMS over t ≥ 2 s; convergence: every joint error below 5e-3 rad after it;"
+        " chattering: mean total variation of τ per second over t ≥ 2 s.",
+        "",
+        "## The thesis's precision claims",
+        "",
+        claims_table(precision_claims(result.metrics)),
+        "",
+        "## Figures",
+        "",
+        *[f"![{p.stem}]({p.name})" for p in pngs],
+        "",
+    ]
+    tmp = out / "report.md.part"
+    tmp.write_text("\n".join(lines))
+    tmp.replace(out / "report.md")
+    return out
