@@ -170,6 +170,23 @@ def _csmc(gains, q, dq, qd, dqd, ddqd, m0, c0, g0, tau_out, s_out):
 
 
 @njit
+def _surface_powers(e1, e2, alpha, beta):
+    """``(|e1|^α, |e1|^(α-1), |e2|^β, |e2|^(β-1), |e2|^(2-β))`` with two ``pow`` calls.
+
+    The other powers follow by division, which is exact to an ulp and three times
+    cheaper than ``pow``; every power is 0 at 0 because α > β > 1 > 2 - β > 0.
+    """
+    ae1 = abs(e1)
+    ae2 = abs(e2)
+    p1 = ae1 * ae1 if alpha == 2.0 else (ae1**alpha if ae1 > 0.0 else 0.0)
+    p1m = p1 / ae1 if ae1 > 0.0 else 0.0
+    p2 = ae2**beta if ae2 > 0.0 else 0.0
+    if p2 > 0.0:
+        return p1, p1m, p2, p2 / ae2, ae2 * ae2 / p2
+    return p1, p1m, 0.0, 0.0, 0.0
+
+
+@njit
 def _nftsmc(kind, gains, q, dq, qd, dqd, ddqd, z, m0, c0, g0, tau_out, zdot_out, s_out):
     alpha = gains[NF_ALPHA]
     beta = gains[NF_BETA]
@@ -183,22 +200,22 @@ def _nftsmc(kind, gains, q, dq, qd, dqd, ddqd, z, m0, c0, g0, tau_out, zdot_out,
     par2 = gains[NF_SWP2]
     inv_bk2 = 1.0 / (beta * k2)
 
-    # the norm form needs ‖s‖, ‖e2‖, ‖q‖, ‖q̇‖ before any joint's gain is known
-    ns2 = 0.0
-    ne2 = 0.0
-    nq2 = 0.0
-    ndq2 = 0.0
-    for i in range(3):
-        e1 = q[i] - qd[i]
-        e2 = dq[i] - dqd[i]
-        s = e1 + k1 * sig(e1, alpha) + k2 * sig(e2, beta)  # eq. 4.24
-        s_out[i] = s
-        ns2 += s * s
-        ne2 += e2 * e2
-        nq2 += q[i] * q[i]
-        ndq2 += dq[i] * dq[i]
     rho_norm = 0.0
     if kind == KIND_ANFTSMC_NORM:
+        # the norm form needs ‖s‖, ‖e2‖, ‖q‖, ‖q̇‖ before any joint's gain is known
+        ns2 = 0.0
+        ne2 = 0.0
+        nq2 = 0.0
+        ndq2 = 0.0
+        for i in range(3):
+            e1 = q[i] - qd[i]
+            e2 = dq[i] - dqd[i]
+            p1, _, p2, _, _ = _surface_powers(e1, e2, alpha, beta)
+            s = e1 + k1 * math.copysign(p1, e1) + k2 * math.copysign(p2, e2)
+            ns2 += s * s
+            ne2 += e2 * e2
+            nq2 += q[i] * q[i]
+            ndq2 += dq[i] * dq[i]
         w = math.sqrt(ns2) * apow(math.sqrt(ne2), beta - 1.0)
         nq = math.sqrt(nq2)
         zdot_out[0] = gains[NF_X0] * w
@@ -213,25 +230,22 @@ def _nftsmc(kind, gains, q, dq, qd, dqd, ddqd, z, m0, c0, g0, tau_out, zdot_out,
     for i in range(3):
         e1 = q[i] - qd[i]
         e2 = dq[i] - dqd[i]
-        s = s_out[i]
+        p1, p1m, p2, p2m, p2r = _surface_powers(e1, e2, alpha, beta)
+        s = e1 + k1 * math.copysign(p1, e1) + k2 * math.copysign(p2, e2)  # eq. 4.24
+        s_out[i] = s
         aq = abs(q[i])
         dq2 = dq[i] * dq[i]
         if kind == KIND_RNFTSMC:
             rho = gains[NF_X0] + gains[NF_X1] * aq + gains[NF_X2] * dq2 + eta
         elif kind == KIND_ANFTSMC:
             rho = z[i] + z[3 + i] * aq + z[6 + i] * dq2 + eta
-            w = abs(s) * apow(e2, beta - 1.0)
+            w = abs(s) * p2m
             zdot_out[i] = gains[NF_X0] * w
             zdot_out[3 + i] = gains[NF_X1] * w * aq
             zdot_out[6 + i] = gains[NF_X2] * w * dq2
         else:
             rho = rho_norm
-        v_eq = (
-            -inv_bk2
-            * apow(e2, 2.0 - beta)
-            * (1.0 + alpha * k1 * apow(e1, alpha - 1.0))
-            * switch(code2, par2, e2)
-        )
+        v_eq = -inv_bk2 * p2r * (1.0 + alpha * k1 * p1m) * switch(code2, par2, e2)
         v_sw = -(k * s + rho * switch(code, par, s))
         a = ddqd[i] + v_eq + v_sw
         if i == 0:

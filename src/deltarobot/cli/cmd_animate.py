@@ -1,0 +1,103 @@
+"""``deltarobot animate``: render a simulation run directory as a video or a snapshot."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from typing import Any
+
+
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
+    return value
+
+
+def _time(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a time in s, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be a finite time in s, got {text!r}")
+    return value
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``animate`` sub-command."""
+    parser = subparsers.add_parser(
+        "animate",
+        help="render a run directory as an mp4/gif (or a PNG snapshot)",
+        description=(
+            "Render the robot of a simulation run directory (timeseries.csv and "
+            "robot.json) in 1, 2 or 4 views (3-D isometric, front XZ, side YZ, top XY) "
+            "with the desired path and the actual path traced so far. mp4 needs the "
+            "video extra: pip install 'deltarobot[video]'."
+        ),
+    )
+    parser.add_argument("run_dir", metavar="RUN_DIR", help="simulation run directory")
+    parser.add_argument(
+        "--format",
+        dest="fmt",
+        choices=("mp4", "gif"),
+        default=None,
+        help="video format (default: from --out's suffix, else mp4)",
+    )
+    parser.add_argument(
+        "--views", type=int, choices=(1, 2, 4), default=4, help="number of views (default 4)"
+    )
+    parser.add_argument(
+        "--fps", type=_positive, default=25.0, help="frames per second of video (default 25)"
+    )
+    parser.add_argument(
+        "--speed",
+        type=_positive,
+        default=1.0,
+        help="simulated seconds per second of video (default 1)",
+    )
+    parser.add_argument(
+        "--dpi", type=_positive, default=100.0, help="resolution (default 100: 1024x960 px)"
+    )
+    parser.add_argument(
+        "--out",
+        metavar="FILE",
+        default=None,
+        help="output file (default RUN_DIR/animation.<format>, or RUN_DIR/snapshot.png)",
+    )
+    parser.add_argument(
+        "--snapshot",
+        metavar="T",
+        type=_time,
+        default=None,
+        help="write one image (PNG) of the robot at simulated time T [s] instead of a video",
+    )
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Render as ``args`` asks; print the path written."""
+    from pathlib import Path
+
+    from ..report import animation
+
+    if args.snapshot is not None:
+        out = args.out if args.out is not None else Path(args.run_dir) / "snapshot.png"
+        path = animation.snapshot(args.run_dir, args.snapshot, out, views=args.views, dpi=args.dpi)
+    else:
+        path = animation.animate_run(
+            args.run_dir,
+            out=args.out,
+            fmt=args.fmt,
+            views=args.views,
+            fps=args.fps,
+            speed=args.speed,
+            dpi=args.dpi,
+            progress=not args.no_progress,
+        )
+    print(path)
+    return 0
