@@ -8,6 +8,7 @@ stepping plant such as MuJoCo runs the controller at its physics rate.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -143,6 +144,14 @@ def simulate(scenario: Scenario) -> SimulationResult:
         A MuJoCo plant without the ``mujoco`` extra installed.
     """
     start = time.perf_counter()
+    if scenario.plant is PlantKind.MUJOCO:
+        # the controller runs at the physics rate, held over each physics step
+        scenario = dataclasses.replace(
+            scenario,
+            dt=scenario.plant_timestep,
+            mode=ControlMode.SAMPLED,
+            control_period=scenario.plant_timestep,
+        )
     inputs = loop_inputs(scenario)
     if scenario.plant is PlantKind.MUJOCO:
         from ._stepping import run_stepping

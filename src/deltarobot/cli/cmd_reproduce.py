@@ -1,0 +1,35 @@
+"""``deltarobot reproduce``: the thesis's claims beside our measurements."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+from ..report.tables import metrics_rows, text_table
+
+
+def _reproduce(args: argparse.Namespace) -> int:
+    from ..report.reproduce import reproduce
+
+    out = Path(args.out)
+    rep = reproduce(out, duration=args.duration)
+    header, rows = metrics_rows(rep.metrics)
+    print(text_table(header, rows))
+    print(f"report: {out / 'reproduce.md'}")
+    return 0
+
+
+def register(sub: Any) -> None:
+    """Add ``reproduce``."""
+    p = sub.add_parser(
+        "reproduce",
+        help="rerun the thesis's experiments and report how its claims fare",
+        description="Runs ANFTSMC and CSMC with the published and the tuned gains on the thesis "
+        "circle, figure-8 and a 1 kHz digital controller, and writes reproduce.md with each "
+        "claim (convergence < 2 s, joint RMS 0.002 rad, X/Y RMS 0.01 in, less chattering) "
+        "beside the measured value.",
+    )
+    p.add_argument("--out", default="runs/reproduce", metavar="DIR", help="output folder")
+    p.add_argument("--duration", type=float, help="shorter runs for a quick look [s] (>= 2)")
+    p.set_defaults(func=_reproduce)

@@ -1,0 +1,109 @@
+"""``deltarobot reproduce``: the thesis's claims beside what this project measures."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from ..metrics import Metrics
+from ..scenarios import load_scenario
+from ..sim import simulate
+from ..sim.result import SimulationResult
+from .figures import compare_figures
+from .tables import (
+    CLAIM_CONVERGENCE_S,
+    CLAIM_JOINT_RMS_RAD,
+    CLAIM_XY_RMS_M,
+    claims_table,
+    markdown_table,
+    metrics_rows,
+    precision_claims,
+)
+
+#: (label, scenario, controller) of every run the reproduction makes
+RUNS: tuple[tuple[str, str, str], ...] = (
+    ("anftsmc (tuned)", "thesis-circle", "anftsmc"),
+    ("anftsmc-thesis (published gains)", "thesis-circle", "anftsmc-thesis"),
+    ("csmc (tuned)", "thesis-circle", "csmc"),
+    ("csmc-thesis (Table 5.2, SI)", "thesis-circle", "csmc-thesis"),
+    ("anftsmc (tuned), figure-8", "thesis-figure8", "anftsmc"),
+    ("anftsmc (tuned), 1 kHz sampled", "thesis-circle-digital", "anftsmc"),
+)
+
+
+@dataclass(frozen=True)
+class Reproduction:
+    """The runs of a reproduction and the Markdown report written from them."""
+
+    results: dict[str, SimulationResult]
+    markdown: str
+
+    @property
+    def metrics(self) -> dict[str, Metrics]:
+        """Metrics of every run by label."""
+        return {k: r.metrics for k, r in self.results.items()}
+
+
+def _chattering_claim(m: dict[str, Metrics], anftsmc: str, csmc: str) -> str:
+    a, c = m[anftsmc], m[csmc]
+    ja, jc = max(a.rms_joint_error_rad), max(c.rms_joint_error_rad)
+    holds = a.chattering_Nm_per_s < c.chattering_Nm_per_s
+    verdict = "holds" if holds else "**does not hold**"
+    return (
+        f"| less chattering than CSMC: {anftsmc} vs {csmc} | {a.chattering_Nm_per_s:.3g} vs "
+        f"{c.chattering_Nm_per_s:.3g} N m/s at joint RMS {ja:.2e} vs {jc:.2e} rad | {verdict} |"
+    )
+
+
+def reproduce(out: str | Path, duration: float | None = None) -> Reproduction:
+    """Run every configuration of :data:`RUNS`, write figures and ``reproduce.md`` into ``out``.
+
+    ``duration`` shortens the runs (for quick checks); the claims need at least 2 s.
+    """
+    import dataclasses
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    results: dict[str, SimulationResult] = {}
+    for label, scenario, controller in RUNS:
+        sc = load_scenario(scenario).with_controller(controller)
+        if duration is not None:
+            sc = dataclasses.replace(sc, duration=duration)
+        results[label] = simulate(sc)
+    m = {k: r.metrics for k, r in results.items()}
+    circle = [k for k, (_, s, _) in zip(results, RUNS, strict=True) if s == "thesis-circle"]
+    compare_figures([results[k] for k in circle], circle, out)
+    header, rows = metrics_rows(m)
+    lines = [
+        "# Reproducing the thesis's claims",
+        "",
+        "Every run: thesis robot in SI, exact rigid plant, nominal lumped model in the "
+        "controller, §5.8 disturbance (N·in read and converted), RK4 at 1 ms, start at rest on "
+        "the path. Claims: converged before "
+        f"{CLAIM_CONVERGENCE_S:g} s, joint RMS ≤ {CLAIM_JOINT_RMS_RAD:g} rad, X and Y RMS ≤ "
+        f"{CLAIM_XY_RMS_M * 1e3:.3f} mm (0.01 in).",
+        "",
+        "## Metrics",
+        "",
+        markdown_table(header, rows),
+        "",
+    ]
+    for label in results:
+        lines += [f"## {label}", "", claims_table(precision_claims(m[label])), ""]
+    lines += [
+        "## Chattering at (roughly) equal precision",
+        "",
+        "| claim | measured | verdict |",
+        "|---|---|---|",
+        _chattering_claim(m, "anftsmc (tuned)", "csmc (tuned)"),
+        _chattering_claim(m, "anftsmc-thesis (published gains)", "csmc-thesis (Table 5.2, SI)"),
+        "",
+        "The published ANFTSMC gains fall short in consistent SI units: their steady error "
+        "scales with disturbance / (M k), and η = 1.3 rad/s² is far below the disturbance's "
+        "≈ 7 rad/s² at the joints. Table 5.2's CSMC gains, rescaled like the inertias, are "
+        "stable but weak. See docs/thesis-readings.md.",
+        "",
+    ]
+    text = "\n".join(lines)
+    (out / "reproduce.md").write_text(text)
+    return Reproduction(results, text)

@@ -1,0 +1,115 @@
+"""Closed loop on a stepping plant (MuJoCo): the controller runs at the physics rate.
+
+MuJoCo holds the torque over each physics step, so the control law is sampled once
+per step of ``scenario.plant_timestep`` (zero-order hold) and its internal states
+advance by forward Euler, as on a drive running at that rate. The law itself is the
+compiled kernel of the analytic path (``_compiled._controller``), called once per step.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .._kinematics_kernels import N_WORK
+from ..control import CompiledController
+from ..errors import ScenarioError
+from ..scenarios import Scenario
+from . import _compiled as C
+
+if TYPE_CHECKING:
+    from .simulator import LoopInputs
+
+FloatArray = NDArray[np.float64]
+
+
+def run_stepping(scenario: Scenario, inputs: LoopInputs) -> tuple[FloatArray, ...]:
+    """Simulate ``scenario`` on :class:`~deltarobot.plants.mujoco.MujocoPlant`.
+
+    ``scenario.dt`` must equal ``scenario.plant_timestep`` (the simulator arranges it).
+    Returns ``(x, tau, s, p)`` as the compiled loop.
+
+    Raises
+    ------
+    ScenarioError
+        A Python controller or a sensor chain (not supported on this path yet).
+    SimulationDivergedError
+        MuJoCo or the controller blew up.
+    """
+    from ..plants.mujoco import MujocoPlant
+    from .simulator import diverged, plant_robot
+
+    ctrl = scenario.controller
+    if not isinstance(ctrl, CompiledController):
+        raise ScenarioError("the MuJoCo plant runs built-in controllers only (for now)")
+    if scenario.sensor.active:
+        raise ScenarioError("sensor effects are not supported with the MuJoCo plant (yet)")
+    h = scenario.dt
+    n = scenario.n_steps
+    nz = ctrl.n_states
+    ref = inputs.reference
+    plant = MujocoPlant(plant_robot(scenario), timestep=h)
+    x = inputs.x0.copy()
+    plant.reset(x[0:3], x[3:6])
+    t = np.arange(n + 1) * h
+    td = np.zeros((n + 1, 3))
+    if scenario.disturbance is not None:
+        td = scenario.disturbance.torque(t)
+    payload = scenario.payload.mass_at(t) if scenario.payload is not None else None
+    out_x = np.zeros((n + 1, 6 + nz))
+    out_tau = np.zeros((n + 1, 3))
+    out_s = np.zeros((n + 1, 3))
+    out_p = np.zeros((n + 1, 3))
+    kin = np.empty((N_WORK, 3, 3))
+    m33 = np.empty((C.N_M33, 3, 3))
+    v3 = np.empty((C.N_V3, 3))
+    z = x[6:].copy()
+    zdot = np.zeros(nz)
+    tau = np.zeros(3)
+    s = np.zeros(3)
+    q, dq = x[0:3].copy(), x[3:6].copy()
+    law = C._controller
+    args = (
+        inputs.geom,
+        inputs.model_params,
+        inputs.frozen,
+        inputs.fixed,
+        ctrl.kind,
+        ctrl.gain_vector,
+        scenario.torque_limit,
+    )
+    current_payload = 0.0
+    for k in range(n + 1):
+        row = out_x[k]
+        row[0:3] = q
+        row[3:6] = dq
+        row[6:] = z
+        i = 2 * k
+        st = law(
+            *args, k * h, q, dq, ref.q[i], ref.dq[i], ref.ddq[i], z, zdot, tau, s, kin, m33, v3
+        )
+        if st != 0:
+            raise diverged(scenario, st, k, row)
+        out_tau[k] = tau
+        out_s[k] = s
+        out_p[k] = plant.platform_position()
+        if k == n:
+            break
+        z += h * zdot
+        if payload is not None and payload[k] != current_payload:
+            current_payload = float(payload[k])
+            plant.set_payload(current_payload)
+        td[k] += tau
+        q, dq = plant.step(td[k], h)
+        if k % 64 == 0 and not (np.isfinite(q).all() and np.abs(dq).max() < C.MAX_RATE):
+            raise diverged(scenario, C.DIVERGED, k + 1, np.concatenate([q, dq, z]))
+    if not (np.isfinite(out_x).all() and np.abs(out_x[:, 3:6]).max() < C.MAX_RATE):
+        bad = int(
+            np.flatnonzero(
+                ~np.isfinite(out_x).all(axis=1) | (np.abs(out_x[:, 3:6]).max(axis=1) >= C.MAX_RATE)
+            )[0]
+        )
+        raise diverged(scenario, C.DIVERGED, bad, out_x[bad])
+    return out_x, out_tau, out_s, out_p
