@@ -58,7 +58,7 @@ def test_platform_position_is_forward_kinematics_of_q(short):
 
 def test_divergence_raises_with_time_and_state(short):
     sc = short.with_controller("anftsmc", k=5000.0)  # k dt >> 2 at 1 kHz sampling
-    sc = dataclasses.replace(sc, mode=ControlMode.SAMPLED)
+    sc = dataclasses.replace(sc, mode=ControlMode.SAMPLED, torque_limit=np.inf)
     with pytest.raises(dr.SimulationDivergedError, match=r"diverged at t = .* s.*q = "):
         simulate(sc)
 
