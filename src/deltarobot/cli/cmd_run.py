@@ -66,10 +66,11 @@ def _run(args: argparse.Namespace) -> int:
     save_run(result, sc, out)
     header, rows = metrics_rows({sc.controller_name: result.metrics})
     print(text_table(header, rows))
-    wall = result.info["wall_time_s"]
+    info = result.info
     print(
-        f"simulated {sc.duration:g} s in {wall:.2f} s ({1e3 * wall / sc.duration:.1f} ms per "
-        f"simulated second, set-up included); results in {out}/"
+        f"simulated {sc.duration:g} s in {info['wall_time_s']:.2f} s (loop "
+        f"{1e3 * info['loop_time_s'] / sc.duration:.1f} ms per simulated second); "
+        f"results in {out}/"
     )
     return 0
 

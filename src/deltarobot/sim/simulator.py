@@ -153,6 +153,7 @@ def simulate(scenario: Scenario) -> SimulationResult:
             control_period=scenario.plant_timestep,
         )
     inputs = loop_inputs(scenario)
+    loop_start = time.perf_counter()
     if scenario.plant is PlantKind.MUJOCO:
         from ._stepping import run_stepping
 
@@ -163,6 +164,7 @@ def simulate(scenario: Scenario) -> SimulationResult:
         from ._generic import run_generic
 
         series = run_generic(scenario, inputs)
+    loop_time = time.perf_counter() - loop_start
     x, tau, s, p = series
     ref = inputs.reference
     nz = x.shape[1] - 6
@@ -175,6 +177,7 @@ def simulate(scenario: Scenario) -> SimulationResult:
         "dt_s": scenario.dt,
         "duration_s": scenario.duration,
         "wall_time_s": time.perf_counter() - start,
+        "loop_time_s": loop_time,
     }
     names = getattr(scenario.controller, "state_names", None)
     state_names = tuple(names) if names else tuple(f"z{i + 1}" for i in range(nz))

@@ -1,0 +1,49 @@
+"""The documentation's examples run: the README's Python and CLI blocks, the scenario file."""
+
+import dataclasses
+import re
+import shlex
+import tomllib
+from pathlib import Path
+
+import pytest
+
+from deltarobot.cli import main
+from deltarobot.scenarios import scenario_from_dict
+from deltarobot.sim import simulate
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def blocks(path: Path, lang: str) -> list[str]:
+    return re.findall(rf"```{lang}\n(.*?)```", path.read_text(), re.S)
+
+
+def test_scenario_reference_example_loads_and_runs():
+    (block,) = blocks(ROOT / "docs" / "scenarios.md", "toml")
+    sc = scenario_from_dict(tomllib.loads(block), "docs/scenarios.md")
+    assert sc.payload is not None and sc.sensor.counts_per_rev == 4096
+    res = simulate(dataclasses.replace(sc, duration=2.5))
+    assert max(res.metrics.rms_joint_error_rad) < 0.01
+
+
+def test_readme_python_examples_run(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code = blocks(ROOT / "README.md", "python")
+    assert code, "the README has no Python example"
+    for source in code:
+        exec(compile(source, "README.md", "exec"), {})
+
+
+def readme_commands() -> list[str]:
+    cmds = []
+    for block in blocks(ROOT / "README.md", "console"):
+        cmds += [line[2:] for line in block.splitlines() if line.startswith("$ deltarobot")]
+    return cmds
+
+
+@pytest.mark.parametrize("command", readme_commands())
+def test_readme_commands_run(command, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    argv = shlex.split(command)[1:]
+    assert main(argv) == 0
