@@ -17,6 +17,10 @@ which ``Ṁ - 2C`` is skew-symmetric. The models differ only in the coefficients
 
 Gravity is the same for both: half the arm and one rod's mass at each elbow height,
 the platform and three rods' mass at the platform.
+
+:func:`forward_dynamics` and :func:`inverse_dynamics` add the joint friction
+(:func:`~deltarobot.dynamics.friction.friction_torque`) and solve for one state, for
+the simulation loop.
 """
 
 from __future__ import annotations
@@ -27,6 +31,7 @@ import numpy as np
 
 from .._jit import njit
 from .._kinematics_kernels import N_WORK, OK, W_U, W_W, inv3, kinematic_state
+from .friction import friction_torque
 
 # indices into the model parameter vector
 P_I_JOINT, P_K_AA, P_K_AB, P_K_BB, P_MG_ELBOW, P_MG_PLATFORM, P_DAMPING, P_G = range(8)
@@ -122,3 +127,74 @@ def terms_batch(geom, params, theta, dtheta, m_out, c_out, g_out, status_out, si
             g_out[n],
             sing_tol,
         )
+
+
+# --- one step of the equations of motion, for the simulation loop --------------------
+
+SINGULAR_MASS = 5  # status: M could not be inverted (cannot happen for valid robots)
+
+
+@njit
+def dynamics_work():
+    """Fresh scratch ``(work, p, jac, jdot, m, c, g, f, minv)`` for :func:`forward_dynamics`
+    and :func:`inverse_dynamics`: shapes (N_WORK, 3, 3), (3,), (3, 3) x 4, (3,) x 2, (3, 3).
+
+    Call it once, before the loop, and pass the arrays one by one (unpacking the tuple at
+    every call, or making views of one buffer there, costs 100-200 ns of reference
+    counting per step, a fifth of the step).
+    """
+    return (
+        np.empty((N_WORK, 3, 3)),
+        np.empty(3),
+        np.empty((3, 3)),
+        np.empty((3, 3)),
+        np.empty((3, 3)),
+        np.empty((3, 3)),
+        np.empty(3),
+        np.empty(3),
+        np.empty((3, 3)),
+    )
+
+
+@njit
+def forward_dynamics(
+    geom, params, fparams, theta, dtheta, tau, work, p, jac, jdot, m, c, g, f, minv, qdd_out,
+    sing_tol,
+):  # fmt: skip
+    """``θ̈ = M⁻¹ (τ - C θ̇ - G - F)`` [rad/s²] into ``qdd_out`` (3,); no allocation.
+
+    ``fparams`` is a friction parameter vector (``friction_params(None)`` for none);
+    ``work, p, jac, jdot, m, c, g, f, minv`` are scratch (:func:`dynamics_work`); on
+    return ``m``, ``c``, ``g`` hold M, C, G and ``f`` the right-hand side. Returns the
+    kinematics status, or SINGULAR_MASS.
+    """
+    status = model_terms(geom, params, theta, dtheta, work, p, jac, jdot, m, c, g, sing_tol)
+    if status != OK:
+        return status
+    friction_torque(fparams, theta, dtheta, f)
+    for i in range(3):
+        f[i] = (
+            tau[i] - (c[i, 0] * dtheta[0] + c[i, 1] * dtheta[1] + c[i, 2] * dtheta[2]) - g[i] - f[i]
+        )
+    if not solve3(m, f, minv, qdd_out):
+        return SINGULAR_MASS
+    return OK
+
+
+@njit
+def inverse_dynamics(
+    geom, params, fparams, theta, dtheta, qdd, work, p, jac, jdot, m, c, g, f, minv, tau_out,
+    sing_tol,
+):  # fmt: skip
+    """``τ = M θ̈ + C θ̇ + G + F`` [N m] into ``tau_out`` (3,); arguments as
+    :func:`forward_dynamics` (``minv`` is unused)."""
+    status = model_terms(geom, params, theta, dtheta, work, p, jac, jdot, m, c, g, sing_tol)
+    if status != OK:
+        return status
+    friction_torque(fparams, theta, dtheta, f)
+    for i in range(3):
+        acc = g[i] + f[i]
+        for k in range(3):
+            acc += m[i, k] * qdd[k] + c[i, k] * dtheta[k]
+        tau_out[i] = acc
+    return OK

@@ -1,7 +1,8 @@
 """The analytic-model interface and its shared implementation.
 
-``M(θ) θ̈ + C(θ, θ̇) θ̇ + G(θ) = τ`` with SI units; ``C`` includes the viscous joint
-damping (thesis eq. 3.66) and ``G`` is the torque that holds the robot still.
+``M(θ) θ̈ + C(θ, θ̇) θ̇ + G(θ) + F(θ, θ̇) = τ`` with SI units; ``C`` includes the viscous
+joint damping (thesis eq. 3.66), ``G`` is the torque that holds the robot still and
+``F`` the optional joint friction (:class:`~deltarobot.dynamics.friction.Friction`).
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..kinematics import DIRECT_SINGULARITY_TOL, _raise_for_status, as_vectors
 from ..robot import DeltaRobot
 from . import _kernels as K
+from .friction import Friction, friction_params
 
 FloatArray = NDArray[np.float64]
 
@@ -21,18 +23,37 @@ class AnalyticModel:
 
     Subclasses set the coefficient vector through :meth:`_coefficients`. Every method
     accepts a single configuration, shape (3,), or a batch, shape (..., 3).
+
+    Parameters
+    ----------
+    robot : DeltaRobot
+    friction : Friction or None
+        Joint friction included in :meth:`inverse_dynamics` and
+        :meth:`forward_dynamics`; ``None`` (default) for none.
+
+    Attributes
+    ----------
+    params : ndarray, shape (N_PARAMS,)
+        Coefficients for :func:`~deltarobot.dynamics._kernels.model_terms`.
+    friction_params : ndarray
+        :meth:`Friction.params` for the friction kernels (zero friction when ``None``).
     """
 
-    def __init__(self, robot: DeltaRobot) -> None:
+    def __init__(self, robot: DeltaRobot, friction: Friction | None = None) -> None:
+        if friction is not None and not isinstance(friction, Friction):
+            raise ValueError(f"friction must be a Friction or None, got {friction!r}")
         self.robot = robot
+        self.friction = friction
         self.params = self._coefficients(robot)
+        self.friction_params = friction_params(friction)
 
     @staticmethod
     def _coefficients(robot: DeltaRobot) -> FloatArray:
         raise NotImplementedError
 
     def __repr__(self) -> str:
-        return f"{type(self).__name__}({self.robot.name!r})"
+        extra = "" if self.friction is None else f", friction={self.friction!r}"
+        return f"{type(self).__name__}({self.robot.name!r}{extra})"
 
     def terms(
         self, theta: ArrayLike, theta_dot: ArrayLike | None = None
@@ -81,21 +102,47 @@ class AnalyticModel:
         """Holding torque against gravity ``G(θ)`` [N m], shape (..., 3)."""
         return self.terms(theta)[2]
 
+    def friction_torque(self, theta: ArrayLike, theta_dot: ArrayLike) -> FloatArray:
+        """Joint friction ``F(θ, θ̇)`` [N m], shape (..., 3); zero without friction."""
+        if self.friction is None:
+            th, _ = np.broadcast_arrays(
+                as_vectors(theta, "theta", "rad"), as_vectors(theta_dot, "theta_dot", "rad/s")
+            )
+            return np.zeros(th.shape)
+        return self.friction.torque(theta, theta_dot)
+
     def inverse_dynamics(
         self, theta: ArrayLike, theta_dot: ArrayLike, theta_ddot: ArrayLike
     ) -> FloatArray:
-        """Joint torques ``τ = M θ̈ + C θ̇ + G`` [N m], shape (..., 3)."""
+        """Joint torques ``τ = M θ̈ + C θ̇ + G + F`` [N m], shape (..., 3).
+
+        Raises
+        ------
+        ValueError, UnreachableError, SingularityError
+            As :meth:`terms`.
+        """
         m, c, g = self.terms(theta, theta_dot)
         qd = as_vectors(theta_dot, "theta_dot", "rad/s")
         qdd = as_vectors(theta_ddot, "theta_ddot", "rad/s^2")
-        return np.einsum("...ij,...j->...i", m, qdd) + np.einsum("...ij,...j->...i", c, qd) + g
+        return (
+            np.einsum("...ij,...j->...i", m, qdd)
+            + np.einsum("...ij,...j->...i", c, qd)
+            + g
+            + self.friction_torque(theta, qd)
+        )
 
     def forward_dynamics(
         self, theta: ArrayLike, theta_dot: ArrayLike, tau: ArrayLike
     ) -> FloatArray:
-        """Joint accelerations ``θ̈ = M⁻¹ (τ - C θ̇ - G)`` [rad/s²], shape (..., 3)."""
+        """Joint accelerations ``θ̈ = M⁻¹ (τ - C θ̇ - G - F)`` [rad/s²], shape (..., 3).
+
+        Raises
+        ------
+        ValueError, UnreachableError, SingularityError
+            As :meth:`terms`.
+        """
         m, c, g = self.terms(theta, theta_dot)
         qd = as_vectors(theta_dot, "theta_dot", "rad/s")
         t = as_vectors(tau, "tau", "N m")
-        rhs = t - np.einsum("...ij,...j->...i", c, qd) - g
+        rhs = t - np.einsum("...ij,...j->...i", c, qd) - g - self.friction_torque(theta, qd)
         return np.linalg.solve(m, rhs[..., None])[..., 0]

@@ -1,0 +1,66 @@
+"""Figure of joint torques from inverse dynamics, one curve per model."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+from numpy.typing import NDArray
+
+
+def torques_figure(
+    t: NDArray[np.float64],
+    torques: Mapping[str, NDArray[np.float64]],
+    path: str | Path,
+    title: str = "Inverse-dynamics joint torques",
+) -> Path:
+    """Plot joint torques against time, one panel per joint, and save a PNG.
+
+    Parameters
+    ----------
+    t : ndarray, shape (N,)
+        Times [s].
+    torques : mapping of str to ndarray, shape (N, 3)
+        Torques [N m] per model label; the first is drawn as the reference (solid).
+    path : str or Path
+        Output PNG file.
+    title : str
+        Figure title.
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Raises
+    ------
+    ValueError
+        ``torques`` is empty or an array is not of shape (N, 3).
+    """
+    if not torques:
+        raise ValueError("torques must name at least one model")
+    for label, tau in torques.items():
+        if np.shape(tau) != (len(t), 3):
+            raise ValueError(
+                f"torques[{label!r}] must have shape ({len(t)}, 3) [N m], got {np.shape(tau)}"
+            )
+    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    styles = ("-", "--", ":", "-.")
+    for j, ax in enumerate(axes):
+        for k, (label, tau) in enumerate(torques.items()):
+            ax.plot(t, np.asarray(tau)[:, j], styles[k % len(styles)], lw=1.2, label=label)
+        ax.set_ylabel(f"joint {j + 1}\nτ [N m]")
+        ax.grid(alpha=0.3)
+    axes[0].set_title(title)
+    axes[0].legend(loc="upper right", fontsize=8)
+    axes[-1].set_xlabel("time [s]")
+    fig.tight_layout()
+    out = Path(path)
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
