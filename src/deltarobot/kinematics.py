@@ -19,8 +19,11 @@ from .robot import DeltaRobot
 
 FloatArray = NDArray[np.float64]
 
-#: relative threshold on |det A| / re^3 below which the Jacobian is not formed
-DIRECT_SINGULARITY_TOL = 1e-9
+#: threshold on |det J_p| = |det A| / re^3 (unit forearm rows) below which the Jacobian is
+#: not formed. Near a direct singularity det J_p shrinks like the square root of the
+#: distance in θ (the platform meets the plane of the sphere centres at a fold of the
+#: assembly domain), so a threshold below ~1e-8 could never be met in double precision.
+DIRECT_SINGULARITY_TOL = 1e-6
 
 
 def as_vectors(value: ArrayLike, name: str, unit: str) -> FloatArray:
@@ -40,6 +43,13 @@ def as_vectors(value: ArrayLike, name: str, unit: str) -> FloatArray:
         where = _indices(bad)
         raise ValueError(f"{name} must be finite [{unit}]; NaN or inf at index {where}")
     return arr
+
+
+def _where(flat_index: int, lead: tuple[int, ...]) -> tuple[int, ...]:
+    """Index into the leading dimensions ``lead`` of flat index ``flat_index``, as ints."""
+    if not lead:
+        return ()
+    return tuple(int(v) for v in np.unravel_index(int(flat_index), lead))
 
 
 def _indices(mask: NDArray[np.bool_], limit: int = 5) -> str:
@@ -84,8 +94,7 @@ def inverse_kinematics(robot: DeltaRobot, p: ArrayLike) -> FloatArray:
     if status.any():
         bad = np.flatnonzero(status)
         shown = "; ".join(
-            f"index {np.unravel_index(i, pts.shape[:-1]) if pts.ndim > 1 else ()} "
-            f"p={flat[i].tolist()} m (leg {status[i]})"
+            f"index {_where(i, pts.shape[:-1])} p={flat[i].tolist()} m (leg {int(status[i])})"
             for i in bad[:5]
         )
         more = f"; and {bad.size - 5} more" if bad.size > 5 else ""
@@ -138,7 +147,7 @@ def _raise_for_status(
         return
     bad = np.flatnonzero(status)
     first = bad[0]
-    where = np.unravel_index(first, shape[:-1]) if len(shape) > 1 else ()
+    where = _where(first, shape[:-1])
     n = f"{bad.size} configuration(s), first at index {where}: {name}={flat[first].tolist()}"
     code = status[first]
     if code == K.UNREACHABLE:

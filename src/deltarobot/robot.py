@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -75,13 +76,23 @@ class DeltaRobot:
     name: str = "custom"
 
     def __post_init__(self) -> None:
+        # any real number (numpy scalars included, bool excluded) is stored as a float
+        for fld in dataclasses.fields(self):
+            value = getattr(self, fld.name)
+            if fld.name == "name" or (fld.name == "rod_spacing" and value is None):
+                continue
+            if isinstance(value, bool) or not isinstance(value, numbers.Real):
+                raise ValueError(f"DeltaRobot.{fld.name} must be a real number, got {value!r}")
+            object.__setattr__(self, fld.name, float(value))
+        if not isinstance(self.name, str):
+            raise ValueError(f"DeltaRobot.name must be a string, got {self.name!r}")
         for field in ("f", "e", "rf", "re"):
             value = getattr(self, field)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+            if not (math.isfinite(value) and value > 0):
                 raise ValueError(f"DeltaRobot.{field} must be a finite length > 0 m, got {value!r}")
         for field in ("m_arm", "m_rod", "m_platform", "motor_inertia", "damping", "m_elbow"):
             value = getattr(self, field)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
+            if not (math.isfinite(value) and value >= 0):
                 raise ValueError(f"DeltaRobot.{field} must be finite and >= 0, got {value!r}")
         if not (math.isfinite(self.gravity) and self.gravity >= 0):
             raise ValueError(

@@ -1,0 +1,259 @@
+"""``deltarobot ik``, ``fk`` and ``workspace``: kinematics and workspace at the command line.
+
+Lengths are in metres and angles in radians; ``--deg`` switches the angles (the input
+of ``fk``, the output of ``ik``) to degrees.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .. import presets
+
+
+def _finite(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be finite, got {text!r}")
+    return value
+
+
+def _positive(text: str) -> float:
+    value = _finite(text)
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text!r}")
+    return value
+
+
+def _non_negative(text: str) -> float:
+    value = _finite(text)
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"must be >= 0, got {text!r}")
+    return value
+
+
+def _condition(text: str) -> float:
+    value = _finite(text)
+    if value <= 1:
+        raise argparse.ArgumentTypeError(f"a condition number bound must be > 1, got {text!r}")
+    return value
+
+
+def _resolution(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if value < 4:
+        raise argparse.ArgumentTypeError(f"must be >= 4, got {text!r}")
+    return value
+
+
+def _add_preset(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--preset",
+        choices=presets.NAMES,
+        default="thesis",
+        help="robot (default thesis)",
+    )
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``ik``, ``fk`` and ``workspace`` sub-commands."""
+    ik = subparsers.add_parser(
+        "ik",
+        help="inverse kinematics: joint angles for a platform position",
+        description="Joint angles (elbow-out) that put the platform centre at X Y Z [m].",
+    )
+    for axis in "XYZ":
+        ik.add_argument(axis.lower(), metavar=axis, type=_finite, help=f"{axis} [m]")
+    _add_preset(ik)
+    ik.add_argument("--deg", action="store_true", help="print the angles in degrees")
+    ik.add_argument("--json", action="store_true", help="print JSON")
+    ik.set_defaults(func=run_ik)
+
+    fk = subparsers.add_parser(
+        "fk",
+        help="forward kinematics: platform position for joint angles",
+        description="Platform centre [m] for the joint angles T1 T2 T3 [rad, or --deg].",
+    )
+    for k in (1, 2, 3):
+        fk.add_argument(f"t{k}", metavar=f"T{k}", type=_finite, help=f"joint {k} angle")
+    _add_preset(fk)
+    fk.add_argument("--deg", action="store_true", help="the angles are in degrees")
+    fk.add_argument("--json", action="store_true", help="print JSON")
+    fk.set_defaults(func=run_fk)
+
+    ws = subparsers.add_parser(
+        "workspace",
+        help="workspace maps, dexterity and the largest usable cylinder",
+        description=(
+            "Sample the reachable workspace, its well-conditioned part (condition number "
+            "of J at most --condition-max) and the largest usable cylinder about the z axis "
+            "(largest volume, or largest radius for --height). Writes workspace_slices.png, "
+            "workspace_samples.png and workspace.json into --out and prints the summary."
+        ),
+    )
+    _add_preset(ws)
+    ws.add_argument("--out", metavar="DIR", required=True, help="output directory")
+    ws.add_argument(
+        "--condition-max",
+        type=_condition,
+        default=None,
+        help="bound on the condition number of J for the usable set (default 4)",
+    )
+    ws.add_argument(
+        "--min-radius",
+        type=_non_negative,
+        default=0.0,
+        help="smallest cylinder radius [m] (default 0)",
+    )
+    ws.add_argument(
+        "--height", type=_positive, default=None, help="cylinder height [m]: maximise the radius"
+    )
+    ws.add_argument(
+        "--resolution", type=_resolution, default=50, help="3-D grid points per axis (default 50)"
+    )
+    ws.add_argument("--json", action="store_true", help="print the summary as JSON")
+    ws.set_defaults(func=run_workspace)
+
+
+def _pose_report(robot: Any, theta: np.ndarray) -> dict[str, Any]:
+    from ..kinematics import Singularity, classify_singularity, singularity_measures
+
+    measures = singularity_measures(robot, theta)
+    cond = float(measures["condition"])
+    within = bool(np.all((theta >= robot.theta_min) & (theta <= robot.theta_max)))
+    return {
+        "condition": cond if math.isfinite(cond) else None,
+        "singularity": Singularity(int(classify_singularity(robot, theta))).name.lower(),
+        "within_joint_limits": within,
+    }
+
+
+def _fmt(values: Any, digits: int = 6) -> str:
+    return "[" + ", ".join(f"{v:.{digits}f}" for v in values) + "]"
+
+
+def _print_pose(robot: Any, p: np.ndarray, theta: np.ndarray, deg: bool, as_json: bool) -> None:
+    from ..kinematics import forward_kinematics
+
+    info = _pose_report(robot, theta)
+    back = forward_kinematics(robot, theta)
+    info["other_assembly_mode"] = bool(np.abs(back - p).max() > 1e-9 * (robot.rf + robot.re))
+    shown = np.degrees(theta) if deg else theta
+    unit = "deg" if deg else "rad"
+    if as_json:
+        out = {"robot": robot.name, "p": p.tolist(), "theta": shown.tolist(), "theta_unit": unit}
+        print(json.dumps(out | info, indent=2))
+        return
+    cond = "inf" if info["condition"] is None else f"{info['condition']:.4g}"
+    print(f"robot       {robot.name}")
+    print(f"p           {_fmt(p)} m")
+    print(f"theta       {_fmt(shown)} {unit}")
+    print(f"condition   {cond}   singularity: {info['singularity']}")
+    if info["other_assembly_mode"]:
+        print(
+            f"note        these angles close the loops, but forward kinematics (the platform "
+            f"below the elbows) gives p = {_fmt(back)} m: another assembly mode"
+        )
+    if not info["within_joint_limits"]:
+        limits = np.array([robot.theta_min, robot.theta_max])
+        lo, hi = np.degrees(limits) if deg else limits
+        print(f"note        outside the joint limits [{lo:.6g}, {hi:.6g}] {unit}")
+
+
+def run_ik(args: argparse.Namespace) -> int:
+    """``deltarobot ik X Y Z``."""
+    from ..kinematics import inverse_kinematics
+
+    robot = presets.get(args.preset)
+    p = np.array([args.x, args.y, args.z])
+    theta = inverse_kinematics(robot, p)
+    _print_pose(robot, p, theta, args.deg, args.json)
+    return 0
+
+
+def run_fk(args: argparse.Namespace) -> int:
+    """``deltarobot fk T1 T2 T3``."""
+    from ..kinematics import forward_kinematics
+
+    robot = presets.get(args.preset)
+    theta = np.array([args.t1, args.t2, args.t3])
+    if args.deg:
+        theta = np.radians(theta)
+    p = forward_kinematics(robot, theta)
+    _print_pose(robot, p, theta, args.deg, args.json)
+    return 0
+
+
+def _workspace_text(summary: dict[str, Any]) -> str:
+    cyl = summary["cylinder"]
+    cond = summary["condition"]
+    mm = 1e3
+
+    def c(v: float | None) -> str:
+        return "inf" if v is None else f"{v:.3g}"
+
+    rows = [
+        ("robot", summary["robot"]),
+        ("reachable volume", f"{summary['reachable_volume']:.4g} m^3"),
+        (
+            f"usable volume (κ <= {summary['condition_max']:g})",
+            f"{summary['usable_volume']:.4g} m^3",
+        ),
+        ("singularity-free fraction", f"{summary['singularity_free_fraction']:.3f}"),
+        (
+            "z range",
+            f"[{summary['z_range'][0] * mm:.1f}, {summary['z_range'][1] * mm:.1f}] mm",
+        ),
+        (
+            "condition number",
+            f"min {c(cond['min'])}, median {c(cond['median'])}, p90 {c(cond['p90'])}, "
+            f"max {c(cond['max'])}",
+        ),
+        (
+            f"cylinder ({cyl['criterion']})",
+            f"radius {cyl['radius'] * mm:.1f} mm, z [{cyl['z_min'] * mm:.1f}, "
+            f"{cyl['z_max'] * mm:.1f}] mm, height {cyl['height'] * mm:.1f} mm, "
+            f"volume {cyl['volume']:.4g} m^3",
+        ),
+    ]
+    width = max(len(label) for label, _ in rows) + 2
+    return "\n".join(f"{label:<{width}}{value}" for label, value in rows)
+
+
+def run_workspace(args: argparse.Namespace) -> int:
+    """``deltarobot workspace --out DIR``."""
+    from ..report.workspace_figures import plot_workspace
+    from ..workspace import DEFAULT_CONDITION_MAX, analyse_workspace
+
+    robot = presets.get(args.preset)
+    kmax = DEFAULT_CONDITION_MAX if args.condition_max is None else args.condition_max
+    ws = analyse_workspace(
+        robot,
+        condition_max=kmax,
+        min_radius=args.min_radius,
+        height=args.height,
+        resolution=args.resolution,
+    )
+    out = Path(args.out)
+    paths = plot_workspace(ws, out)
+    summary_path = out / "workspace.json"
+    summary_path.write_text(json.dumps(ws.summary, indent=2, allow_nan=False) + "\n")
+    if args.json:
+        print(json.dumps(ws.summary, indent=2, allow_nan=False))
+    else:
+        print(_workspace_text(ws.summary))
+        for path in [*paths, summary_path]:
+            print(f"wrote {path}")
+    return 0
