@@ -36,6 +36,11 @@ def _cache_dir() -> str:
 numba.config.CACHE_DIR = _cache_dir()
 
 njit = numba.njit(cache=True, nogil=True, fastmath=False, error_model="numpy")
+#: for kernels that never allocate: without numba's runtime (NRT) their array arguments
+#: are not reference counted at each call, which measured 6-7 ns per array per call,
+#: about 0.8 µs of a 1.5 µs RK4 stage before this. ``_nrt`` is numba's own flag for
+#: this mode; a kernel compiled with it fails to compile if it allocates.
+njit_kernel = numba.njit(cache=True, nogil=True, fastmath=False, error_model="numpy", _nrt=False)
 prange = numba.prange
 njit_parallel = numba.njit(
     cache=True, nogil=True, fastmath=False, parallel=True, error_model="numpy"

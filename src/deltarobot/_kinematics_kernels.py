@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from ._jit import njit
+from ._jit import njit, njit_kernel
 
 COS_PHI = np.array([1.0, -0.5, -0.5])
 SIN_PHI = np.array([0.0, math.sqrt(3.0) / 2.0, -math.sqrt(3.0) / 2.0])
@@ -32,7 +32,7 @@ INVERSE_SINGULAR = 3
 DEGENERATE = 4
 
 
-@njit
+@njit_kernel
 def ik_leg(big_r, r, rf, re, x, y, z):
     """Joint angle [rad] of leg 1 for the platform at local ``(x, y, z)``; NaN if unreachable."""
     dy = y - r + big_r  # from the joint to the platform attachment, in the leg plane
@@ -52,7 +52,7 @@ def ik_leg(big_r, r, rf, re, x, y, z):
     return theta
 
 
-@njit
+@njit_kernel
 def ik_point(geom, x, y, z, theta_out):
     """Inverse kinematics of one point; returns 0 or ``1 + leg`` of the first leg that fails."""
     status = OK
@@ -67,7 +67,7 @@ def ik_point(geom, x, y, z, theta_out):
     return status
 
 
-@njit
+@njit_kernel
 def sphere_centres(geom, theta, c_out, u_out, w_out):
     """Sphere centres ``c_i`` [m] and their first and second derivatives in ``θ_i``.
 
@@ -90,7 +90,7 @@ def sphere_centres(geom, theta, c_out, u_out, w_out):
         w_out[i, 2] = rf * st
 
 
-@njit
+@njit_kernel
 def elbows(geom, theta, out):
     """Elbow positions [m], rows of ``out`` (3, 3)."""
     big_r, rf = geom[0], geom[2]
@@ -101,7 +101,7 @@ def elbows(geom, theta, out):
         out[i, 2] = -rf * math.sin(theta[i])
 
 
-@njit
+@njit_kernel
 def fk_from_centres(re, c, p_out):
     """Lower intersection of three spheres of radius ``re`` centred at the rows of ``c``."""
     ax = c[0, 0] - c[2, 0]
@@ -138,7 +138,7 @@ def fk_from_centres(re, c, p_out):
     return OK
 
 
-@njit
+@njit_kernel
 def inv3(a, out):
     """Inverse of a 3x3 matrix by cofactors; returns the determinant (0 when singular)."""
     c00 = a[1, 1] * a[2, 2] - a[1, 2] * a[2, 1]
@@ -165,7 +165,7 @@ W_C, W_U, W_W, W_A, W_AINV, W_T = 0, 1, 2, 3, 4, 5
 N_WORK = 6
 
 
-@njit
+@njit_kernel
 def kinematic_state(geom, theta, dtheta, work, p, jac, jac_dot, sing_tol):
     """Platform position, Jacobian and its time derivative at ``(θ, θ̇)``.
 

@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 
-from .._jit import njit
+from .._jit import njit, njit_kernel
 
 # controller kinds
 KIND_PD_GRAVITY = 0
@@ -57,7 +57,7 @@ NF_X0, NF_X1, NF_X2, NF_SW, NF_SWP, NF_SW2, NF_SWP2 = range(6, 13)
 NF_N = 13
 
 
-@njit
+@njit_kernel
 def switch(code, param, x):
     """The switching function ``code`` (``SW_*``) with parameter ``param`` at ``x``."""
     if code == SW_TANH:
@@ -78,7 +78,7 @@ def switch(code, param, x):
     return 0.0
 
 
-@njit
+@njit_kernel
 def sig(x, p):
     """``|x|^p sign(x)`` (thesis eq. 4.10); 0 at ``x = 0`` for ``p > 0``."""
     if x > 0.0:
@@ -88,7 +88,7 @@ def sig(x, p):
     return 0.0
 
 
-@njit
+@njit_kernel
 def apow(x, p):
     """``|x|^p`` for ``p > 0``, exactly 0 at ``x = 0``."""
     ax = abs(x)
@@ -97,7 +97,7 @@ def apow(x, p):
     return ax**p
 
 
-@njit
+@njit_kernel
 def _apply_model(m0, c0, g0, a0, a1, a2, v0, v1, v2, tau_out):
     """``τ = M0 a + C0 v + G0`` for scalar vectors ``a``, ``v``."""
     for i in range(3):
@@ -112,7 +112,7 @@ def _apply_model(m0, c0, g0, a0, a1, a2, v0, v1, v2, tau_out):
         )
 
 
-@njit
+@njit_kernel
 def _pd_gravity(gains, q, dq, qd, dqd, g0, tau_out, s_out):
     for i in range(3):
         e = q[i] - qd[i]
@@ -121,7 +121,7 @@ def _pd_gravity(gains, q, dq, qd, dqd, g0, tau_out, s_out):
         s_out[i] = e
 
 
-@njit
+@njit_kernel
 def _computed_torque(gains, q, dq, qd, dqd, ddqd, m0, c0, g0, tau_out, s_out):
     e0 = q[0] - qd[0]
     e1 = q[1] - qd[1]
@@ -135,7 +135,7 @@ def _computed_torque(gains, q, dq, qd, dqd, ddqd, m0, c0, g0, tau_out, s_out):
     s_out[2] = e2
 
 
-@njit
+@njit_kernel
 def _csmc(gains, q, dq, qd, dqd, ddqd, m0, c0, g0, tau_out, s_out):
     # q̇_r = q̇_d - Λ e, q̈_r = q̈_d - Λ ė, s = ė + Λ e (eq. 4.12-4.16)
     l0 = gains[CS_LAM]
@@ -169,7 +169,7 @@ def _csmc(gains, q, dq, qd, dqd, ddqd, m0, c0, g0, tau_out, s_out):
         tau_out[i] -= gains[CS_KPD + i] * s + gains[CS_KS + i] * switch(code, par, s)
 
 
-@njit
+@njit_kernel
 def _surface_powers(e1, e2, alpha, beta):
     """``(|e1|^α, |e1|^(α-1), |e2|^β, |e2|^(β-1), |e2|^(2-β))`` with two ``pow`` calls.
 
@@ -186,7 +186,7 @@ def _surface_powers(e1, e2, alpha, beta):
     return p1, p1m, 0.0, 0.0, 0.0
 
 
-@njit
+@njit_kernel
 def _nftsmc(kind, gains, q, dq, qd, dqd, ddqd, z, m0, c0, g0, tau_out, zdot_out, s_out):
     alpha = gains[NF_ALPHA]
     beta = gains[NF_BETA]
@@ -257,7 +257,7 @@ def _nftsmc(kind, gains, q, dq, qd, dqd, ddqd, z, m0, c0, g0, tau_out, zdot_out,
     _apply_model(m0, c0, g0, a0, a1, a2, dq[0], dq[1], dq[2], tau_out)
 
 
-@njit
+@njit_kernel
 def control_law(kind, gains, t, q, dq, qd, dqd, ddqd, z, m0, c0, g0, tau_out, zdot_out, s_out):
     """Evaluate the built-in controller ``kind`` once.
 

@@ -29,7 +29,7 @@ import math
 
 import numpy as np
 
-from .._jit import njit
+from .._jit import njit, njit_kernel
 from .._kinematics_kernels import N_WORK, OK, W_U, W_W, inv3, kinematic_state
 from .friction import friction_torque
 
@@ -38,7 +38,7 @@ P_I_JOINT, P_K_AA, P_K_AB, P_K_BB, P_MG_ELBOW, P_MG_PLATFORM, P_DAMPING, P_G = r
 N_PARAMS = 8
 
 
-@njit
+@njit_kernel
 def model_terms(geom, params, theta, dtheta, work, p, jac, jdot, m_out, c_out, g_out, sing_tol):
     """Mass matrix, Coriolis matrix (with damping) and gravity torque at ``(θ, θ̇)``.
 
@@ -57,9 +57,15 @@ def model_terms(geom, params, theta, dtheta, work, p, jac, jdot, m_out, c_out, g
     status = kinematic_state(geom, theta, dtheta, work, p, jac, jdot, sing_tol)
     if status != OK:
         return status
-    u = work[W_U]
-    w = work[W_W]
-    rf = geom[2]
+    terms_from_kinematics(params, geom[2], theta, dtheta, work[W_U], work[W_W], jac, jdot, m_out,
+                          c_out, g_out)
+    return OK
+
+
+@njit_kernel
+def terms_from_kinematics(params, rf, theta, dtheta, u, w, jac, jdot, m_out, c_out, g_out):
+    """M, C, G from kinematics already computed (``u``, ``w``, ``J``, ``J̇`` of
+    ``kinematic_state``), so that two models of one geometry share one kinematics pass."""
     k_aa = params[P_K_AA]
     k_ab = params[P_K_AB]
     k_bb = params[P_K_BB]
@@ -91,10 +97,9 @@ def model_terms(geom, params, theta, dtheta, work, p, jac, jdot, m_out, c_out, g
             -params[P_MG_ELBOW] * g * rf * math.cos(theta[i])
             + params[P_MG_PLATFORM] * g * jac[2, i]
         )
-    return OK
 
 
-@njit
+@njit_kernel
 def solve3(a, b, work_inv, out):
     """``out = a⁻¹ b`` for a 3x3 ``a``; returns False when ``a`` is singular."""
     det = inv3(a, work_inv)
@@ -156,7 +161,7 @@ def dynamics_work():
     )
 
 
-@njit
+@njit_kernel
 def forward_dynamics(
     geom, params, fparams, theta, dtheta, tau, work, p, jac, jdot, m, c, g, f, minv, qdd_out,
     sing_tol,
@@ -181,7 +186,7 @@ def forward_dynamics(
     return OK
 
 
-@njit
+@njit_kernel
 def inverse_dynamics(
     geom, params, fparams, theta, dtheta, qdd, work, p, jac, jdot, m, c, g, f, minv, tau_out,
     sing_tol,

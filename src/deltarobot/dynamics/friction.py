@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._jit import njit
+from .._jit import njit, njit_kernel
 from ..kinematics import as_vectors
 
 FloatArray = NDArray[np.float64]
@@ -43,7 +43,7 @@ FloatArray = NDArray[np.float64]
 N_FRICTION_PARAMS = 8
 
 
-@njit
+@njit_kernel
 def friction_torque(fparams, theta, dtheta, out):
     """Friction torque of the three joints at ``(θ, θ̇)`` into ``out`` (3,) [N m].
 

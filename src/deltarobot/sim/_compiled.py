@@ -25,31 +25,31 @@ import math
 
 import numpy as np
 
-from .._jit import njit, njit_parallel, prange
-from .._kinematics_kernels import N_WORK
+from .._jit import njit, njit_kernel, njit_parallel, prange
+from .._kinematics_kernels import N_WORK, W_U, W_W, kinematic_state
 from ..control._kernels import control_law
-from ..dynamics._kernels import N_PARAMS, P_K_BB, P_MG_PLATFORM, model_terms
+from ..dynamics._kernels import (
+    N_PARAMS,
+    P_K_BB,
+    P_MG_PLATFORM,
+    model_terms,
+    terms_from_kinematics,
+)
+from ..kinematics import DIRECT_SINGULARITY_TOL
 
 CONTINUOUS = 0
 SAMPLED = 1
 DIVERGED = 100
 MAX_RATE = 1.0e3  # rad/s: a joint faster than this is a runaway, not a robot
-SING_TOL = 1e-9
+SING_TOL = DIRECT_SINGULARITY_TOL
 
 # per-run scalar settings, a float vector so batches can vary them
 R_PAYLOAD_MASS, R_PAYLOAD_PERIOD, R_PAYLOAD_DUTY, R_PAYLOAD_PHASE = 0, 1, 2, 3
 R_NOISE_Q, R_NOISE_DQ, R_QUANTUM, R_DELAY, R_SEED = 4, 5, 6, 7, 8
 N_RUN = 9
 
-# rows of the (N_M33, 3, 3) scratch
-_M, _C, _JAC, _JDOT, _M0, _C0, _INV = 0, 1, 2, 3, 4, 5, 6
-N_M33 = 7
-# rows of the (N_V3, 3) scratch
-_G, _G0, _P, _RHS, _TAU, _TD, _QM, _DQM = 0, 1, 2, 3, 4, 5, 6, 7
-N_V3 = 8
 
-
-@njit
+@njit_kernel
 def disturbance(dist, t, out):
     """Sum of sinusoids per joint: ``dist[j, k] = (amplitude [N m], ω [rad/s], phase [rad])``."""
     for j in range(3):
@@ -59,7 +59,7 @@ def disturbance(dist, t, out):
         out[j] = acc
 
 
-@njit
+@njit_kernel
 def payload_mass(run, t):
     """Extra platform mass [kg] of a square-wave pick-and-drop payload at time ``t``."""
     mass = run[R_PAYLOAD_MASS]
@@ -69,31 +69,38 @@ def payload_mass(run, t):
     return mass if phase < run[R_PAYLOAD_DUTY] else 0.0
 
 
-@njit
-def _solve_spd(m, rhs, inv, out):
-    """``out = m⁻¹ rhs`` by cofactors; False unless ``m`` is positive definite enough to invert."""
+@njit_kernel
+def _solve_spd(m, rhs, out):
+    """``out = m⁻¹ rhs`` by cofactors; False unless ``m`` has a positive determinant."""
     c00 = m[1, 1] * m[2, 2] - m[1, 2] * m[2, 1]
     c01 = m[1, 2] * m[2, 0] - m[1, 0] * m[2, 2]
     c02 = m[1, 0] * m[2, 1] - m[1, 1] * m[2, 0]
     det = m[0, 0] * c00 + m[0, 1] * c01 + m[0, 2] * c02
     if not det > 0.0:
         return False
-    inv[0, 0] = c00
-    inv[1, 0] = c01
-    inv[2, 0] = c02
-    inv[0, 1] = m[0, 2] * m[2, 1] - m[0, 1] * m[2, 2]
-    inv[1, 1] = m[0, 0] * m[2, 2] - m[0, 2] * m[2, 0]
-    inv[2, 1] = m[0, 1] * m[2, 0] - m[0, 0] * m[2, 1]
-    inv[0, 2] = m[0, 1] * m[1, 2] - m[0, 2] * m[1, 1]
-    inv[1, 2] = m[0, 2] * m[1, 0] - m[0, 0] * m[1, 2]
-    inv[2, 2] = m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0]
-    for i in range(3):
-        out[i] = (inv[i, 0] * rhs[0] + inv[i, 1] * rhs[1] + inv[i, 2] * rhs[2]) / det
+    c11 = m[0, 0] * m[2, 2] - m[0, 2] * m[2, 0]
+    c12 = m[0, 1] * m[2, 0] - m[0, 0] * m[2, 1]
+    c22 = m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0]
+    c10 = m[0, 2] * m[2, 1] - m[0, 1] * m[2, 2]
+    c20 = m[0, 1] * m[1, 2] - m[0, 2] * m[1, 1]
+    c21 = m[0, 2] * m[1, 0] - m[0, 0] * m[1, 2]
+    out[0] = (c00 * rhs[0] + c10 * rhs[1] + c20 * rhs[2]) / det
+    out[1] = (c01 * rhs[0] + c11 * rhs[1] + c21 * rhs[2]) / det
+    out[2] = (c02 * rhs[0] + c12 * rhs[1] + c22 * rhs[2]) / det
     return True
 
 
-@njit
-def _controller(
+@njit_kernel
+def _saturate(tau, tlim):
+    for i in range(3):
+        if tau[i] > tlim:
+            tau[i] = tlim
+        elif tau[i] < -tlim:
+            tau[i] = -tlim
+
+
+@njit_kernel
+def controller_step(
     geom,
     cparams,
     frozen,
@@ -112,129 +119,29 @@ def _controller(
     tau,
     s,
     kin,
-    m33,
-    v3,
+    p,
+    jac,
+    jdot,
+    m0,
+    c0,
+    g0,
 ):
-    """Controller torque (saturated to ±tlim) and ż at a measured state; returns status."""
+    """The control law at a measured state, from the controller's model (configuration
+    dependent, or frozen in ``fixed``), saturated to ±tlim; returns a status."""
     if frozen:
-        m33[_M0, :, :] = fixed[0]
-        m33[_C0, :, :] = fixed[1]
-        v3[_G0, :] = fixed[2, 0]
-    else:
-        st = model_terms(
-            geom,
-            cparams,
-            q,
-            dq,
-            kin,
-            v3[_P],
-            m33[_JAC],
-            m33[_JDOT],
-            m33[_M0],
-            m33[_C0],
-            v3[_G0],
-            SING_TOL,
+        control_law(
+            kind, gains, t, q, dq, qd, dqd, ddqd, z, fixed[0], fixed[1], fixed[2, 0], tau, zdot, s
         )
+    else:
+        st = model_terms(geom, cparams, q, dq, kin, p, jac, jdot, m0, c0, g0, SING_TOL)
         if st != 0:
             return st
-    control_law(kind, gains, t, q, dq, qd, dqd, ddqd, z, m33[_M0], m33[_C0], v3[_G0], tau, zdot, s)
-    for i in range(3):
-        if tau[i] > tlim:
-            tau[i] = tlim
-        elif tau[i] < -tlim:
-            tau[i] = -tlim
+        control_law(kind, gains, t, q, dq, qd, dqd, ddqd, z, m0, c0, g0, tau, zdot, s)
+    _saturate(tau, tlim)
     return 0
 
 
-@njit
-def _plant(geom, pparams, pp, run, dist, t, q, dq, tau, ddq, kin, m33, v3):
-    """Plant acceleration θ̈ [rad/s²] under ``tau`` plus the disturbance; returns status."""
-    extra = payload_mass(run, t)
-    for i in range(N_PARAMS):
-        pp[i] = pparams[i]
-    pp[P_K_BB] += extra
-    pp[P_MG_PLATFORM] += extra
-    st = model_terms(
-        geom, pp, q, dq, kin, v3[_P], m33[_JAC], m33[_JDOT], m33[_M], m33[_C], v3[_G], SING_TOL
-    )
-    if st != 0:
-        return st
-    disturbance(dist, t, v3[_TD])
-    rhs = v3[_RHS]
-    c = m33[_C]
-    for i in range(3):
-        rhs[i] = (
-            tau[i] + v3[_TD, i] - v3[_G, i] - (c[i, 0] * dq[0] + c[i, 1] * dq[1] + c[i, 2] * dq[2])
-        )
-    if not _solve_spd(m33[_M], rhs, m33[_INV], ddq):
-        return DIVERGED
-    return 0
-
-
-@njit
-def _derivative(
-    geom,
-    pparams,
-    pp,
-    cparams,
-    frozen,
-    fixed,
-    kind,
-    gains,
-    tlim,
-    run,
-    dist,
-    t,
-    x,
-    qd,
-    dqd,
-    ddqd,
-    continuous,
-    tau,
-    s,
-    dx,
-    kin,
-    m33,
-    v3,
-):
-    """dx/dt of the state ``x = [q, q̇, z]``; continuous control recomputes ``tau`` here."""
-    nz = x.shape[0] - 6
-    q = x[0:3]
-    dq = x[3:6]
-    if continuous:
-        st = _controller(
-            geom,
-            cparams,
-            frozen,
-            fixed,
-            kind,
-            gains,
-            tlim,
-            t,
-            q,
-            dq,
-            qd,
-            dqd,
-            ddqd,
-            x[6:],
-            dx[6:],
-            tau,
-            s,
-            kin,
-            m33,
-            v3,
-        )
-        if st != 0:
-            return st
-    else:
-        for i in range(nz):
-            dx[6 + i] = 0.0
-    for i in range(3):
-        dx[i] = dq[i]
-    return _plant(geom, pparams, pp, run, dist, t, q, dq, tau, dx[3:6], kin, m33, v3)
-
-
-@njit
+@njit_kernel
 def _finite(x):
     for i in range(x.shape[0]):
         if not math.isfinite(x[i]):
@@ -286,21 +193,39 @@ def run_one(
     variable, platform position [m] (rows past a failure are left untouched).
     """
     n = 6 + nz
+    # scratch, allocated once; views are taken here, never inside the step
     kin = np.empty((N_WORK, 3, 3))
-    m33 = np.empty((N_M33, 3, 3))
-    v3 = np.empty((N_V3, 3))
+    u = kin[W_U]
+    w = kin[W_W]
+    p = np.empty(3)
+    jac = np.empty((3, 3))
+    jdot = np.empty((3, 3))
+    m = np.empty((3, 3))
+    c = np.empty((3, 3))
+    g = np.empty(3)
+    m0 = np.empty((3, 3))
+    c0 = np.empty((3, 3))
+    g0 = np.empty(3)
+    fm = fixed[0].copy()
+    fc = fixed[1].copy()
+    fg = fixed[2, 0].copy()
+    rhs = np.empty(3)
+    acc = np.empty(3)
+    td = np.empty(3)
     pp = np.empty(N_PARAMS)
+    q = np.empty(3)
+    dq = np.empty(3)
+    qd = np.empty(3)
+    dqd = np.empty(3)
+    ddqd = np.empty(3)
+    z = np.empty(nz)
+    zdot = np.zeros(nz)
     x = x0.copy()
     xt = np.empty(n)
-    k1 = np.zeros(n)
-    k2 = np.zeros(n)
-    k3 = np.zeros(n)
-    k4 = np.zeros(n)
     tau = np.zeros(3)
     s = np.zeros(3)
-    s_dummy = np.zeros(3)
+    s_stage = np.zeros(3)
     tau_stage = np.zeros(3)
-    zdot = np.zeros(max(nz, 1))[:nz]
     continuous = mode == CONTINUOUS
     # sampled-control measurement chain
     n_samples = n_steps // ratio + 2
@@ -311,10 +236,13 @@ def run_one(
     if noisy:
         # numba's legacy generator is per thread, so seeding per run is reproducible in prange
         np.random.seed(int(run[R_SEED]))  # noqa: NPY002
+    kbuf = np.zeros((4, n))
+    stage_dt = (0.0, 0.5 * h, 0.5 * h, h)
+    stage_ref = (0, 1, 1, 2)
+    rf = geom[2]
     out_x[0, :] = x
     for k in range(n_steps + 1):
         t = k * h
-        i0 = 2 * k
         if not continuous and k % ratio == 0:
             j = k // ratio
             for i in range(3):
@@ -328,7 +256,15 @@ def run_one(
                 meas[j, i] = qm
                 meas[j, 3 + i] = dqm
             jd = j - delay if j >= delay else 0
-            st = _controller(
+            for i in range(3):
+                q[i] = meas[jd, i]
+                dq[i] = meas[jd, 3 + i]
+                qd[i] = q_ref[2 * k, i]
+                dqd[i] = dq_ref[2 * k, i]
+                ddqd[i] = ddq_ref[2 * k, i]
+            for i in range(nz):
+                z[i] = x[6 + i]
+            st = controller_step(
                 geom,
                 cparams,
                 frozen,
@@ -337,150 +273,135 @@ def run_one(
                 gains,
                 tlim,
                 t,
-                meas[jd, 0:3],
-                meas[jd, 3:6],
-                q_ref[i0],
-                dq_ref[i0],
-                ddq_ref[i0],
-                x[6:],
+                q,
+                dq,
+                qd,
+                dqd,
+                ddqd,
+                z,
                 zdot,
                 tau,
                 s,
                 kin,
-                m33,
-                v3,
+                p,
+                jac,
+                jdot,
+                m0,
+                c0,
+                g0,
             )
             if st != 0:
                 return st, k
             for i in range(nz):
                 x[6 + i] += ratio * h * zdot[i]
-        # stage 1 at t_k; in continuous mode this also gives the logged torque
-        st = _derivative(
-            geom,
-            pparams,
-            pp,
-            cparams,
-            frozen,
-            fixed,
-            kind,
-            gains,
-            tlim,
-            run,
-            dist,
-            t,
-            x,
-            q_ref[i0],
-            dq_ref[i0],
-            ddq_ref[i0],
-            continuous,
-            tau,
-            s,
-            k1,
-            kin,
-            m33,
-            v3,
-        )
-        if st != 0:
-            return st, k
-        out_tau[k, :] = tau
-        out_s[k, :] = s
-        out_p[k, :] = v3[_P]
+        # the four RK4 stages, written out here rather than in a function: a call with
+        # thirty array arguments costs more than the stage's arithmetic
+        for stg in range(4):
+            ts = t + stage_dt[stg]
+            ri = 2 * k + stage_ref[stg]
+            if stg == 0:
+                for i in range(n):
+                    xt[i] = x[i]
+            else:
+                for i in range(n):
+                    xt[i] = x[i] + stage_dt[stg] * kbuf[stg - 1, i]
+            for i in range(3):
+                q[i] = xt[i]
+                dq[i] = xt[3 + i]
+            for i in range(nz):
+                z[i] = xt[6 + i]
+            st = kinematic_state(geom, q, dq, kin, p, jac, jdot, SING_TOL)
+            if st != 0:
+                return st, k
+            if continuous:
+                for i in range(3):
+                    qd[i] = q_ref[ri, i]
+                    dqd[i] = dq_ref[ri, i]
+                    ddqd[i] = ddq_ref[ri, i]
+                # controller's model and plant share the kinematics (same geometry)
+                if frozen:
+                    control_law(
+                        kind,
+                        gains,
+                        ts,
+                        q,
+                        dq,
+                        qd,
+                        dqd,
+                        ddqd,
+                        z,
+                        fm,
+                        fc,
+                        fg,
+                        tau_stage,
+                        zdot,
+                        s_stage,
+                    )
+                else:
+                    terms_from_kinematics(cparams, rf, q, dq, u, w, jac, jdot, m0, c0, g0)
+                    control_law(
+                        kind,
+                        gains,
+                        ts,
+                        q,
+                        dq,
+                        qd,
+                        dqd,
+                        ddqd,
+                        z,
+                        m0,
+                        c0,
+                        g0,
+                        tau_stage,
+                        zdot,
+                        s_stage,
+                    )
+                _saturate(tau_stage, tlim)
+                for i in range(nz):
+                    kbuf[stg, 6 + i] = zdot[i]
+                if stg == 0:
+                    for i in range(3):
+                        tau[i] = tau_stage[i]
+                        s[i] = s_stage[i]
+            else:
+                for i in range(3):
+                    tau_stage[i] = tau[i]
+                for i in range(nz):
+                    kbuf[stg, 6 + i] = 0.0
+            extra = payload_mass(run, ts)
+            for i in range(N_PARAMS):
+                pp[i] = pparams[i]
+            pp[P_K_BB] += extra
+            pp[P_MG_PLATFORM] += extra
+            terms_from_kinematics(pp, rf, q, dq, u, w, jac, jdot, m, c, g)
+            disturbance(dist, ts, td)
+            for i in range(3):
+                rhs[i] = (
+                    tau_stage[i]
+                    + td[i]
+                    - g[i]
+                    - (c[i, 0] * dq[0] + c[i, 1] * dq[1] + c[i, 2] * dq[2])
+                )
+            if not _solve_spd(m, rhs, acc):
+                return DIVERGED, k
+            for i in range(3):
+                kbuf[stg, i] = dq[i]
+                kbuf[stg, 3 + i] = acc[i]
+            if stg == 0:
+                for i in range(3):
+                    out_tau[k, i] = tau[i]
+                    out_s[k, i] = s[i]
+                    out_p[k, i] = p[i]
+                if k == n_steps:
+                    break
         if k == n_steps:
             break
         for i in range(n):
-            xt[i] = x[i] + 0.5 * h * k1[i]
-        if not continuous:
-            tau_stage[:] = tau
-        st = _derivative(
-            geom,
-            pparams,
-            pp,
-            cparams,
-            frozen,
-            fixed,
-            kind,
-            gains,
-            tlim,
-            run,
-            dist,
-            t + 0.5 * h,
-            xt,
-            q_ref[i0 + 1],
-            dq_ref[i0 + 1],
-            ddq_ref[i0 + 1],
-            continuous,
-            tau_stage,
-            s_dummy,
-            k2,
-            kin,
-            m33,
-            v3,
-        )
-        if st != 0:
-            return st, k
-        for i in range(n):
-            xt[i] = x[i] + 0.5 * h * k2[i]
-        st = _derivative(
-            geom,
-            pparams,
-            pp,
-            cparams,
-            frozen,
-            fixed,
-            kind,
-            gains,
-            tlim,
-            run,
-            dist,
-            t + 0.5 * h,
-            xt,
-            q_ref[i0 + 1],
-            dq_ref[i0 + 1],
-            ddq_ref[i0 + 1],
-            continuous,
-            tau_stage,
-            s_dummy,
-            k3,
-            kin,
-            m33,
-            v3,
-        )
-        if st != 0:
-            return st, k
-        for i in range(n):
-            xt[i] = x[i] + h * k3[i]
-        st = _derivative(
-            geom,
-            pparams,
-            pp,
-            cparams,
-            frozen,
-            fixed,
-            kind,
-            gains,
-            tlim,
-            run,
-            dist,
-            t + h,
-            xt,
-            q_ref[i0 + 2],
-            dq_ref[i0 + 2],
-            ddq_ref[i0 + 2],
-            continuous,
-            tau_stage,
-            s_dummy,
-            k4,
-            kin,
-            m33,
-            v3,
-        )
-        if st != 0:
-            return st, k
-        for i in range(n):
-            x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+            x[i] += h / 6.0 * (kbuf[0, i] + 2.0 * kbuf[1, i] + 2.0 * kbuf[2, i] + kbuf[3, i])
         if not _finite(x):
             return DIVERGED, k + 1
-        out_x[k + 1, :] = x
+        for i in range(n):
+            out_x[k + 1, i] = x[i]
     return 0, n_steps
 
 

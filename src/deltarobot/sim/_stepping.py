@@ -3,7 +3,7 @@
 MuJoCo holds the torque over each physics step, so the control law is sampled once
 per step of ``scenario.plant_timestep`` (zero-order hold) and its internal states
 advance by forward Euler, as on a drive running at that rate. The law itself is the
-compiled kernel of the analytic path (``_compiled._controller``), called once per step.
+compiled kernel of the analytic path (``_compiled.controller_step``), called once per step.
 """
 
 from __future__ import annotations
@@ -63,14 +63,18 @@ def run_stepping(scenario: Scenario, inputs: LoopInputs) -> tuple[FloatArray, ..
     out_s = np.zeros((n + 1, 3))
     out_p = np.zeros((n + 1, 3))
     kin = np.empty((N_WORK, 3, 3))
-    m33 = np.empty((C.N_M33, 3, 3))
-    v3 = np.empty((C.N_V3, 3))
+    work3 = np.empty(3)
+    jac = np.empty((3, 3))
+    jdot = np.empty((3, 3))
+    m0 = np.empty((3, 3))
+    c0 = np.empty((3, 3))
+    g0 = np.empty(3)
     z = x[6:].copy()
     zdot = np.zeros(nz)
     tau = np.zeros(3)
     s = np.zeros(3)
     q, dq = x[0:3].copy(), x[3:6].copy()
-    law = C._controller
+    law = C.controller_step
     args = (
         inputs.geom,
         inputs.model_params,
@@ -88,7 +92,24 @@ def run_stepping(scenario: Scenario, inputs: LoopInputs) -> tuple[FloatArray, ..
         row[6:] = z
         i = 2 * k
         st = law(
-            *args, k * h, q, dq, ref.q[i], ref.dq[i], ref.ddq[i], z, zdot, tau, s, kin, m33, v3
+            *args,
+            k * h,
+            q,
+            dq,
+            ref.q[i],
+            ref.dq[i],
+            ref.ddq[i],
+            z,
+            zdot,
+            tau,
+            s,
+            kin,
+            work3,
+            jac,
+            jdot,
+            m0,
+            c0,
+            g0,
         )
         if st != 0:
             raise diverged(scenario, st, k, row)
