@@ -707,3 +707,52 @@ def test_cli_rejects_bad_numbers(capsys):
         with pytest.raises(SystemExit) as info:
             main(argv)
         assert info.value.code == 2
+
+
+# --- any valid geometry, not only the presets --------------------------------------------
+
+
+@st.composite
+def any_robot(draw: st.DrawFn) -> dr.DeltaRobot:
+    rf = draw(st.floats(0.05, 1.0))
+    re = rf * draw(st.floats(1.2, 3.5))
+    big_r = draw(st.floats(0.02, 1.0))
+    r = big_r * draw(st.floats(0.05, 0.9))
+    try:
+        return dr.DeltaRobot(
+            f=2 * math.sqrt(3) * big_r,
+            e=2 * math.sqrt(3) * r,
+            rf=rf,
+            re=re,
+            m_arm=0.1,
+            m_rod=0.05,
+            m_platform=0.2,
+        )
+    except ValueError:
+        assume(False)
+        raise
+
+
+@SETTINGS
+@given(robot=any_robot(), data=st.data())
+def test_round_trip_and_jacobian_for_random_geometries(robot, data):
+    theta = data.draw(theta_strategy(robot))
+    try:
+        p = dr.forward_kinematics(robot, theta)
+    except (dr.UnreachableError, dr.SingularityError):
+        assume(False)
+    assume(elbow_out_margin(robot, theta, p) > 5e-2)
+    np.testing.assert_allclose(dr.inverse_kinematics(robot, p), theta, atol=1e-8)
+    jac = dr.jacobian(robot, theta)
+    h = 1e-6
+    fd = np.column_stack(
+        [
+            (
+                dr.forward_kinematics(robot, theta + h * e)
+                - dr.forward_kinematics(robot, theta - h * e)
+            )
+            / (2 * h)
+            for e in np.eye(3)
+        ]
+    )
+    np.testing.assert_allclose(jac, fd, atol=1e-6 * robot.re, rtol=1e-5)
