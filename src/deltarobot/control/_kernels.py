@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import math
 
-from .._jit import njit, njit_kernel
+from .._jit import njit_kernel
 
 # controller kinds
 KIND_PD_GRAVITY = 0
