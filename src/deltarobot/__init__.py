@@ -3,9 +3,35 @@
 The public API is what ``__all__`` lists; everything is in SI units and radians.
 """
 
-from . import control, disturbances, metrics, presets, references, scenarios, trajectories
+from . import (
+    control,
+    disturbances,
+    metrics,
+    presets,
+    references,
+    scenarios,
+    trajectories,
+    workspace,
+)
+from .control import (
+    ANFTSMC,
+    CSMC,
+    RNFTSMC,
+    ComputedTorque,
+    Controller,
+    PDGravity,
+    ReferenceSample,
+    Switching,
+)
 from .disturbances import ModelMismatch, PayloadSquareWave, SinusoidalDisturbance, ThesisDisturbance
-from .dynamics import LumpedModel, RigidModel
+from .dynamics import (
+    ConstantLumpedModel,
+    DCMotor,
+    Friction,
+    LumpedModel,
+    RigidModel,
+    motor_preset,
+)
 from .errors import (
     DeltaRobotError,
     MissingExtraError,
@@ -26,6 +52,8 @@ from .kinematics import (
     singularity_measures,
     thesis_jacobians,
 )
+from .plants.mujoco import MujocoPlant
+from .plants.validation import validate_against_rigid
 from .references import JointReference, check_workspace, joint_reference
 from .robot import DeltaRobot
 from .scenarios import Scenario, load_scenario
@@ -35,14 +63,25 @@ from .trajectories import MotionLaw, Trajectory
 __version__ = "0.1.0"
 
 __all__ = [
+    "ANFTSMC",
+    "CSMC",
+    "RNFTSMC",
+    "ComputedTorque",
+    "ConstantLumpedModel",
+    "Controller",
+    "DCMotor",
     "DeltaRobot",
     "DeltaRobotError",
+    "Friction",
     "JointReference",
     "LumpedModel",
     "MissingExtraError",
     "ModelMismatch",
     "MotionLaw",
+    "MujocoPlant",
+    "PDGravity",
     "PayloadSquareWave",
+    "ReferenceSample",
     "RigidModel",
     "Scenario",
     "ScenarioError",
@@ -51,6 +90,7 @@ __all__ = [
     "Singularity",
     "SingularityError",
     "SinusoidalDisturbance",
+    "Switching",
     "ThesisDisturbance",
     "Trajectory",
     "UnreachableError",
@@ -67,6 +107,7 @@ __all__ = [
     "kinematic_state",
     "load_scenario",
     "metrics",
+    "motor_preset",
     "passive_angles",
     "presets",
     "references",
@@ -75,4 +116,6 @@ __all__ = [
     "singularity_measures",
     "thesis_jacobians",
     "trajectories",
+    "validate_against_rigid",
+    "workspace",
 ]

@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import control, trajectories
-from ..report.tables import metrics_rows, text_table
+from ..report.tables import metrics_rows, precision_claims, text_table
 from ..scenarios import PlantKind, Scenario, builtin_names, load_scenario
 from ..sim import simulate
 
@@ -66,10 +66,14 @@ def _run(args: argparse.Namespace) -> int:
     save_run(result, sc, out)
     header, rows = metrics_rows({sc.controller_name: result.metrics})
     print(text_table(header, rows))
+    for claim in precision_claims(result.metrics):
+        mark = "holds" if claim.holds else "does not hold"
+        print(f"  thesis claim: {claim.claim:38s} {mark:14s} {claim.measured}")
     info = result.info
+    jit = ", first call: includes loading the compiled kernels" if info["loop_includes_jit"] else ""
     print(
         f"simulated {sc.duration:g} s in {info['wall_time_s']:.2f} s (loop "
-        f"{1e3 * info['loop_time_s'] / sc.duration:.1f} ms per simulated second); "
+        f"{1e3 * info['loop_time_s'] / sc.duration:.1f} ms per simulated second{jit}); "
         f"results in {out}/"
     )
     return 0

@@ -57,8 +57,9 @@ def model_terms(geom, params, theta, dtheta, work, p, jac, jdot, m_out, c_out, g
     status = kinematic_state(geom, theta, dtheta, work, p, jac, jdot, sing_tol)
     if status != OK:
         return status
-    terms_from_kinematics(params, geom[2], theta, dtheta, work[W_U], work[W_W], jac, jdot, m_out,
-                          c_out, g_out)
+    terms_from_kinematics(
+        params, geom[2], theta, dtheta, work[W_U], work[W_W], jac, jdot, m_out, c_out, g_out
+    )
     return OK
 
 

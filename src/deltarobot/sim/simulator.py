@@ -153,6 +153,7 @@ def simulate(scenario: Scenario) -> SimulationResult:
             control_period=scenario.plant_timestep,
         )
     inputs = loop_inputs(scenario)
+    first_call = not C.run_one.signatures  # the loop kernel is loaded or compiled now
     loop_start = time.perf_counter()
     if scenario.plant is PlantKind.MUJOCO:
         from ._stepping import run_stepping
@@ -178,6 +179,7 @@ def simulate(scenario: Scenario) -> SimulationResult:
         "duration_s": scenario.duration,
         "wall_time_s": time.perf_counter() - start,
         "loop_time_s": loop_time,
+        "loop_includes_jit": first_call,
     }
     names = getattr(scenario.controller, "state_names", None)
     state_names = tuple(names) if names else tuple(f"z{i + 1}" for i in range(nz))
