@@ -727,3 +727,19 @@ def get(name: str, **params: Any) -> Trajectory:
                 f"trajectory {name!r}: law must be one of {allowed}, got {params['law']!r}"
             ) from None
     return cls(**params)
+
+
+def name_of(trajectory: Trajectory) -> str:
+    """The :data:`NAMES` entry of a built-in trajectory (what :func:`get` takes).
+
+    Raises
+    ------
+    ValueError
+        ``trajectory`` is not an instance of a built-in trajectory class.
+    """
+    for name, cls in _CLASSES.items():
+        if type(trajectory) is cls:
+            return name
+    raise ValueError(
+        f"{type(trajectory).__name__} is not a built-in trajectory; only those can be saved"
+    )

@@ -196,7 +196,7 @@ class Scenario:
             "plant": {"model": self.plant.value, "timestep": self.plant_timestep},
             "controller": ctrl,
             "trajectory": {
-                "name": _trajectory_name(self.trajectory),
+                "name": trajectories.name_of(self.trajectory),
                 **_plain(dataclasses.asdict(self.trajectory)),  # type: ignore[call-overload]
             },
             "disturbance": {"thesis_scale": self.disturbance.scale if self.disturbance else 0.0},
@@ -215,15 +215,6 @@ class Scenario:
     def to_toml(self) -> str:
         """The scenario as TOML text."""
         return tomli_w.dumps(self.to_dict())
-
-
-def _trajectory_name(trajectory: Trajectory) -> str:
-    for name, cls in trajectories._CLASSES.items():
-        if type(trajectory) is cls:
-            return name
-    raise ScenarioError(
-        f"{type(trajectory).__name__} is not a built-in trajectory; it cannot be saved"
-    )
 
 
 def _plain(value: Any) -> Any:
