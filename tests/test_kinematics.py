@@ -22,6 +22,9 @@ import deltarobot as dr
 from deltarobot import kinematics as kin
 from deltarobot.presets import INCH
 
+# fsolve, the independent check, warns when it stalls at the tolerance; results are asserted
+pytestmark = pytest.mark.filterwarnings("ignore:The iteration is not making good progress")
+
 PRESETS = dr.presets.NAMES
 SETTINGS = settings(
     max_examples=60,
