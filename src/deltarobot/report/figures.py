@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
@@ -88,6 +89,10 @@ def paths(results: Sequence[SimulationResult], labels: Sequence[str], path: Path
         p = res.p * MM
         ax3.plot(p[:, 0], p[:, 1], p[:, 2], lw=1.0, label=label)
         axy.plot(p[:, 0], p[:, 1], lw=1.0, label=label)
+    # z errors are sub-millimetre: keep at least a 40 mm z window so a flat path looks flat
+    z_all = np.concatenate([ref[:, 2], *[r.p[:, 2] * MM for r in results]])
+    z_mid, z_half = 0.5 * (z_all.max() + z_all.min()), max(20.0, 0.55 * np.ptp(z_all))
+    ax3.set_zlim(z_mid - z_half, z_mid + z_half)
     ax3.set_xlabel("x [mm]")
     ax3.set_ylabel("y [mm]")
     ax3.set_zlabel("z [mm]")
