@@ -1,0 +1,345 @@
+"""``deltarobot montecarlo``, ``sweep``, ``tune`` and ``pareto``: robustness studies."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any
+
+from .. import control
+from ..scenarios import Scenario
+from .cmd_run import add_scenario_options, default_out, scenario_from_args
+
+
+def _common(p: argparse.ArgumentParser, *, vary: bool = True, resume: bool = True) -> None:
+    add_scenario_options(p)
+    p.add_argument("--seed", type=int, default=0, help="study seed (default 0)")
+    if vary:
+        from ..studies.sampling import vary_help
+
+        p.add_argument(
+            "--vary",
+            action="append",
+            default=[],
+            metavar="KEY=SPREAD",
+            help="an uncertain parameter, KEY=X (the key's default spread) or KEY=A:B "
+            f"(uniform); keys: {vary_help()}; repeat for several (see docs/studies.md)",
+        )
+    p.add_argument("--out", metavar="DIR", help="study folder (default: a new one under runs/)")
+    if resume:
+        p.add_argument(
+            "--resume",
+            action="store_true",
+            help="complete the study already in --out (runs already there are not repeated)",
+        )
+    p.add_argument("--chunk", type=int, default=32, help="runs per compiled batch (default 32)")
+    p.add_argument("--backend", choices=("local", "ray"), default="local", help="where batches run")
+    p.add_argument(
+        "--ray-address",
+        metavar="ADDR",
+        help="Ray cluster to join (default $RAY_ADDRESS, else a local Ray started for the study)",
+    )
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--no-figures", action="store_true", help="skip the figures")
+
+
+def _base(args: argparse.Namespace) -> Scenario:
+    sc = scenario_from_args(args)
+    name = getattr(args, "controller", None)
+    if name and getattr(args, "replace_controller", False):
+        sc = sc.with_controller(name)
+    return sc
+
+
+def _out(args: argparse.Namespace, sc: Scenario, tag: str) -> Path:
+    if args.out:
+        return Path(args.out)
+    if getattr(args, "resume", False):
+        raise SystemExit(f"deltarobot {tag}: --resume needs --out DIR (the study to complete)")
+    return default_out(sc, tag)
+
+
+def _run_with_backend(args: argparse.Namespace, folder: Path, fn: Any, **kwargs: Any) -> Any:
+    from ..studies.backends import get_backend
+
+    backend = get_backend(args.backend, address=args.ray_address)
+    try:
+        return fn(backend=backend, chunk=args.chunk, progress=not args.no_progress, **kwargs)
+    except KeyboardInterrupt:
+        done = _saved(folder)
+        print(
+            f"deltarobot: interrupted; {done} finished runs are saved in {folder}/ — rerun "
+            "the same command with --resume to complete the study",
+            file=sys.stderr,
+        )
+        raise
+    finally:
+        backend.close()
+
+
+def _saved(out: Path) -> int:
+    from ..studies.store import read_results
+
+    for name in ("results.csv", "evaluations.csv"):
+        path = out / name
+        if path.exists():
+            try:
+                return len(read_results(path))
+            except (OSError, ValueError, StopIteration):
+                return 0
+    return sum(_saved(p) for p in out.iterdir() if p.is_dir()) if out.is_dir() else 0
+
+
+def _print_metrics(summary: list[dict[str, Any]]) -> None:
+    from ..report.study_figures import unit
+    from ..report.tables import text_table
+
+    shown = (
+        "rms_joint_error_rad",
+        "max_joint_error_rad",
+        "rms_xyz_error_m_x",
+        "rms_xyz_error_m_y",
+        "rms_xyz_error_m_z",
+        "convergence_time_s",
+        "peak_torque_Nm",
+        "chattering_Nm_per_s",
+        "control_energy_J",
+    )
+    rows = []
+    by_metric = {e["metric"]: e for e in summary}
+    for e in (by_metric[m] for m in shown if m in by_metric):
+        scale, name = unit(e["metric"])
+        rows.append(
+            [e["metric"], name]
+            + [
+                f"{e[k] * scale:.4g}" if e["n"] else "–"
+                for k in ("mean", "p5", "p50", "p95", "max")
+            ]
+            + [str(e["worst_index"])]
+        )
+    print(text_table(["metric", "unit", "mean", "p5", "p50", "p95", "worst", "worst run"], rows))
+
+
+def _montecarlo(args: argparse.Namespace) -> int:
+    from ..studies.montecarlo import run_montecarlo
+    from ..studies.sampling import check_specs, parse_vary
+
+    sc = _base(args)
+    check_specs(sc, parse_vary(args.vary))  # report a bad --vary before anything runs
+    out = _out(args, sc, "montecarlo")
+    print(
+        f"deltarobot montecarlo: {args.n} runs of {sc.name} ({sc.controller_name}, "
+        f"{sc.duration:g} s), seed {args.seed}, varying {', '.join(args.vary) or 'nothing'}"
+    )
+    res = _run_with_backend(
+        args,
+        out,
+        run_montecarlo,
+        base=sc,
+        n=args.n,
+        seed=args.seed,
+        vary=args.vary,
+        out=out,
+        resume=args.resume,
+        worst=args.worst,
+        rank_by=args.rank_by,
+        figures=not args.no_figures,
+    )
+    _print_metrics(res.summary)
+    counts = res.counts
+    prog = res.progress
+    print(
+        f"{counts['ok']} finished, {counts['diverged']} diverged"
+        + (f", {counts['invalid']} invalid" if counts.get("invalid") else "")
+        + (f"; {prog.skipped} were already done" if prog.skipped else "")
+    )
+    if prog.ran:
+        print(
+            f"ran {prog.ran} runs in {prog.wall_s:.1f} s: {prog.throughput:.0f} simulated "
+            "robot-seconds per wall-second"
+        )
+    print(f"results in {out}/ (results.csv, summary.csv, report.md, worst/*.toml)")
+    return 0
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    from ..studies.sweep import run_sweep
+
+    sc = _base(args)
+    out = _out(args, sc, "sweep")
+    from ..studies.cost import parse_weights
+
+    res = _run_with_backend(
+        args,
+        out,
+        run_sweep,
+        base=sc,
+        grid=args.grid,
+        controller=args.controller,
+        n_samples=args.samples,
+        vary=args.vary,
+        seed=args.seed,
+        out=out,
+        resume=args.resume,
+        weights=parse_weights(args.weights),
+        figures=not args.no_figures,
+    )
+    print(res.out.joinpath("report.md").read_text())
+    print(f"results in {out}/ (results.csv, points.csv, report.md, best.toml, figures/)")
+    return 0
+
+
+def _tune(args: argparse.Namespace) -> int:
+    from ..studies.cost import parse_weights
+    from ..studies.tune import run_tune
+
+    sc = _base(args)
+    out = _out(args, sc, "tune")
+    keys = [k.strip() for k in args.gains.split(",") if k.strip()] if args.gains else None
+    res = _run_with_backend(
+        args,
+        out,
+        run_tune,
+        base=sc,
+        controller=args.controller,
+        keys=keys,
+        bounds=args.bounds,
+        n_samples=args.samples,
+        vary=args.vary,
+        seed=args.seed,
+        budget=args.budget,
+        method=args.method,
+        out=out,
+        weights=parse_weights(args.weights),
+        figures=not args.no_figures,
+    )
+    print(res.out.joinpath("report.md").read_text())
+    print(f"tuned scenario: {out / 'tuned.toml'} (deltarobot run {out / 'tuned.toml'})")
+    return 0
+
+
+def _pareto(args: argparse.Namespace) -> int:
+    from ..studies.pareto import run_pareto
+
+    sc = _base(args)
+    out = _out(args, sc, "pareto")
+    res = _run_with_backend(
+        args,
+        out,
+        run_pareto,
+        base=sc,
+        controllers=[c.strip() for c in args.controllers.split(",")],
+        grid=args.grid,
+        n_samples=args.samples,
+        vary=args.vary,
+        seed=args.seed,
+        out=out,
+        resume=args.resume,
+        figures=not args.no_figures,
+    )
+    print(res.out.joinpath("pareto.md").read_text())
+    print(f"fronts in {out}/ (pareto.md, fronts.csv, pareto.png, one sweep folder per family)")
+    return 0
+
+
+def _check_positive(value: str) -> int:
+    try:
+        n = int(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{value!r} is not a whole number") from None
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {n}")
+    return n
+
+
+def register(sub: Any) -> None:
+    """Add ``montecarlo``, ``sweep``, ``tune`` and ``pareto``."""
+    p = sub.add_parser(
+        "montecarlo",
+        help="Monte Carlo robustness study: sample uncertain parameters, run them all",
+        description="Sample the --vary parameters N times, run every robot on the compiled "
+        "batch engine, and write results.csv (one row per run, as they finish), summary.csv, "
+        "report.md, figures and the worst runs as scenario files. Resumable with --resume.",
+    )
+    _common(p)
+    p.add_argument("--n", type=_check_positive, default=100, help="number of runs (default 100)")
+    p.add_argument(
+        "--controller",
+        choices=control.NAMES,
+        help="replace the scenario's controller (named gain set)",
+    )
+    p.add_argument("--worst", type=int, default=5, help="worst runs saved as TOML (default 5)")
+    p.add_argument(
+        "--rank-by",
+        default="rms_joint_error_rad",
+        help="metric column that ranks the worst runs (default rms_joint_error_rad)",
+    )
+    p.set_defaults(func=_montecarlo, replace_controller=True)
+
+    p = sub.add_parser(
+        "sweep",
+        help="sweep a grid of gains (heat maps for two keys)",
+        description="Run every point of a gain grid on the same Monte Carlo samples; "
+        "writes results.csv, points.csv (cost, mean RMS, chattering per point), heat maps, "
+        "best.toml.",
+    )
+    _common(p)
+    p.add_argument("--controller", choices=control.NAMES, help="controller family (named gains)")
+    p.add_argument(
+        "--grid",
+        action="append",
+        default=[],
+        required=True,
+        metavar="KEY=SPEC",
+        help="a gain axis: KEY=A:B:N (linear), KEY=A:B:N:log or KEY=a,b,c; "
+        "keys are gain names or epsilon (switching parameter) and lambda",
+    )
+    p.add_argument("--samples", type=_check_positive, default=1, help="samples per point")
+    p.add_argument("--weights", metavar="W", help="cost weights, e.g. rms=1,chattering=0.05")
+    p.set_defaults(func=_sweep)
+
+    p = sub.add_parser(
+        "tune",
+        help="tune gains with scipy.optimize over Monte Carlo samples",
+        description="Minimise the study cost (RMS, chattering, torque-limit and divergence "
+        "penalties; docs/studies.md) over log-gains; writes tuned.toml for `deltarobot run`.",
+    )
+    _common(p, resume=False)
+    p.add_argument("--controller", choices=control.NAMES, help="controller family (named gains)")
+    p.add_argument("--gains", metavar="K1,K2", help="gains to tune (default per family)")
+    p.add_argument(
+        "--bounds",
+        action="append",
+        default=[],
+        metavar="KEY=A:B",
+        help="search range of a gain (default a factor 10 around the start)",
+    )
+    p.add_argument("--samples", type=_check_positive, default=4, help="samples per evaluation")
+    p.add_argument("--budget", type=int, default=40, help="cost evaluations (default 40)")
+    p.add_argument(
+        "--method",
+        choices=("nelder-mead", "differential-evolution"),
+        default="nelder-mead",
+        help="optimiser (default nelder-mead)",
+    )
+    p.add_argument("--weights", metavar="W", help="cost weights, e.g. rms=1,chattering=0.05")
+    p.set_defaults(func=_tune)
+
+    p = sub.add_parser(
+        "pareto",
+        help="precision against chattering: Pareto fronts per controller family",
+        description="Sweep 1-2 key gains of each family on the same samples and compare "
+        "the fronts of joint RMS against chattering; pareto.md says who dominates where.",
+    )
+    _common(p)
+    p.add_argument("--controllers", default="anftsmc,csmc", help="families (default anftsmc,csmc)")
+    p.add_argument(
+        "--grid",
+        action="append",
+        default=[],
+        metavar="FAMILY.KEY=SPEC",
+        help="a family's gain axis, e.g. csmc.k_s=0.5:8:5:log (default grids per family)",
+    )
+    p.add_argument("--samples", type=_check_positive, default=4, help="samples per point")
+    p.set_defaults(func=_pareto)

@@ -1,0 +1,239 @@
+"""Figures of studies: metric distributions, gain heat maps, Pareto fronts, tuning history.
+
+Inputs are plain arrays and row dictionaries (the rows of a study's ``results.csv``),
+so the figures can be redrawn from the file alone. Each function writes one PNG and
+returns its path. Errors are shown in mrad, torques in N m, chattering in N m/s.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.figure import Figure
+from numpy.typing import ArrayLike
+
+#: display scale and unit of a metric column, by its name's start
+_UNITS = (
+    ("rms_joint_error_rad", 1e3, "mrad"),
+    ("max_joint_error_rad", 1e3, "mrad"),
+    ("rms_xyz_error_m", 1e3, "mm"),
+    ("max_xyz_error_m", 1e3, "mm"),
+    ("peak_torque_Nm", 1.0, "N m"),
+    ("rms_torque_Nm", 1.0, "N m"),
+    ("chattering_Nm_per_s", 1.0, "N m/s"),
+    ("control_energy_J", 1.0, "J"),
+    ("convergence_time_s", 1.0, "s"),
+)
+
+
+def unit(column: str) -> tuple[float, str]:
+    """Display scale and unit of a metric column (1 and '' if unknown)."""
+    for prefix, scale, name in _UNITS:
+        if column.startswith(prefix):
+            return scale, name
+    return 1.0, ""
+
+
+def _save(fig: Figure, path: Path) -> Path:
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _values(rows: Sequence[Mapping[str, Any]], column: str) -> np.ndarray:
+    vals = []
+    for r in rows:
+        if r.get("status") != "ok":
+            continue
+        try:
+            v = float(r[column])
+        except (TypeError, ValueError, KeyError):
+            continue
+        if math.isfinite(v):
+            vals.append(v)
+    return np.asarray(vals, dtype=float)
+
+
+def _grid(n: int) -> tuple[int, int]:
+    cols = min(3, max(1, n))
+    return math.ceil(n / cols), cols
+
+
+def histograms(
+    rows: Sequence[Mapping[str, Any]], columns: Sequence[str], path: Path, title: str = ""
+) -> Path:
+    """One histogram per metric column over the finished runs, with p95 and worst marked."""
+    nr, nc = _grid(len(columns))
+    fig, axes = plt.subplots(nr, nc, figsize=(4.2 * nc, 3.0 * nr), squeeze=False)
+    for ax, col in zip(axes.flat, columns, strict=False):
+        scale, name = unit(col)
+        v = _values(rows, col) * scale
+        if v.size:
+            ax.hist(v, bins=min(40, max(5, int(math.sqrt(v.size)) + 1)), color="C0", alpha=0.8)
+            ax.axvline(np.percentile(v, 95), color="C1", ls="--", lw=1, label="p95")
+            ax.axvline(v.max(), color="C3", lw=1, label="worst")
+            ax.legend(fontsize=7)
+        else:
+            ax.text(0.5, 0.5, "no finite values", ha="center", transform=ax.transAxes)
+        ax.set_xlabel(f"{col} [{name}]" if name else col, fontsize=8)
+        ax.set_ylabel("runs")
+        ax.grid(alpha=0.3)
+    for ax in list(axes.flat)[len(columns) :]:
+        ax.set_visible(False)
+    if title:
+        fig.suptitle(title)
+    return _save(fig, path)
+
+
+def boxplots(
+    rows: Sequence[Mapping[str, Any]], groups: Mapping[str, Sequence[str]], path: Path
+) -> Path:
+    """Box plots (whiskers 5-95 %, worst as a dot) of groups of columns (e.g. per joint)."""
+    nr, nc = _grid(len(groups))
+    fig, axes = plt.subplots(nr, nc, figsize=(4.2 * nc, 3.2 * nr), squeeze=False)
+    for ax, (label, cols) in zip(axes.flat, groups.items(), strict=False):
+        scale, name = unit(cols[0])
+        data = [_values(rows, c) * scale for c in cols]
+        if any(d.size for d in data):
+            ax.boxplot(
+                [d if d.size else np.array([np.nan]) for d in data],
+                whis=(5, 95),
+                showfliers=False,
+            )
+            for i, d in enumerate(data, start=1):
+                if d.size:
+                    ax.plot(i, d.max(), "r.", ms=6)
+            ax.set_xticks(range(1, len(cols) + 1), [c.rsplit("_", 1)[-1] for c in cols])
+        ax.set_title(f"{label} [{name}]" if name else label, fontsize=9)
+        ax.grid(alpha=0.3)
+    for ax in list(axes.flat)[len(groups) :]:
+        ax.set_visible(False)
+    return _save(fig, path)
+
+
+def heatmap(
+    x: ArrayLike,
+    y: ArrayLike,
+    values: ArrayLike,
+    path: Path,
+    *,
+    xlabel: str,
+    ylabel: str,
+    title: str,
+    colorbar: str = "",
+    log_color: bool = False,
+) -> Path:
+    """A heat map of ``values`` (ny, nx) over the gain grid ``x`` (nx,) × ``y`` (ny,).
+
+    Cells that are not finite (every run diverged or the gains were invalid) are
+    crossed out.
+    """
+    xv = np.asarray(x, dtype=float)
+    yv = np.asarray(y, dtype=float)
+    z = np.asarray(values, dtype=float)
+    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    finite = np.isfinite(z)
+    show = np.where(finite, z, np.nan)
+    norm = None
+    if log_color and finite.any() and np.nanmin(show) > 0:
+        norm = matplotlib.colors.LogNorm(vmin=np.nanmin(show), vmax=np.nanmax(show))
+    im = ax.imshow(show, origin="lower", aspect="auto", cmap="viridis", norm=norm)
+    fig.colorbar(im, ax=ax, label=colorbar)
+    for iy in range(z.shape[0]):
+        for ix in range(z.shape[1]):
+            if not finite[iy, ix]:
+                ax.text(ix, iy, "×", ha="center", va="center", color="red", fontsize=12)
+    ax.set_xticks(range(xv.size), [f"{v:.3g}" for v in xv], rotation=45, fontsize=8)
+    ax.set_yticks(range(yv.size), [f"{v:.3g}" for v in yv], fontsize=8)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    return _save(fig, path)
+
+
+def sweep_lines(
+    x: ArrayLike,
+    series: Mapping[str, ArrayLike],
+    path: Path,
+    *,
+    xlabel: str,
+    log_x: bool = False,
+) -> Path:
+    """One panel per series (e.g. mean RMS, chattering) against one swept gain."""
+    xv = np.asarray(x, dtype=float)
+    n = len(series)
+    fig, axes = plt.subplots(n, 1, figsize=(6.4, 2.4 * n), sharex=True, squeeze=False)
+    for ax, (label, ys) in zip(axes[:, 0], series.items(), strict=True):
+        ax.plot(xv, np.asarray(ys, dtype=float), "o-")
+        ax.set_ylabel(label, fontsize=8)
+        ax.grid(alpha=0.3)
+        if log_x:
+            ax.set_xscale("log")
+    axes[-1, 0].set_xlabel(xlabel)
+    return _save(fig, path)
+
+
+def pareto(
+    families: Mapping[str, tuple[ArrayLike, ArrayLike, ArrayLike]],
+    path: Path,
+    *,
+    title: str = "Tracking RMS against chattering",
+) -> Path:
+    """Every gain point (dots) and each family's non-dominated front (line).
+
+    ``families[name] = (rms [rad], chattering [N m/s], on_front (bool))`` per point.
+    """
+    fig, ax = plt.subplots(figsize=(6.8, 4.8))
+    for i, (name, (rms, chat, front)) in enumerate(families.items()):
+        r = np.asarray(rms, dtype=float) * 1e3
+        c = np.asarray(chat, dtype=float)
+        f = np.asarray(front, dtype=bool)
+        ok = np.isfinite(r) & np.isfinite(c)
+        color = f"C{i}"
+        ax.scatter(r[ok], c[ok], s=14, color=color, alpha=0.35)
+        order = np.argsort(r[f & ok])
+        ax.plot(r[f & ok][order], c[f & ok][order], "o-", color=color, label=f"{name} front")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("joint RMS error (mean over samples) [mrad]")
+    ax.set_ylabel("chattering index (mean over samples) [N m/s]")
+    ax.set_title(title)
+    ax.grid(alpha=0.3, which="both")
+    ax.legend()
+    return _save(fig, path)
+
+
+def tuning_history(costs: ArrayLike, path: Path, *, start: float | None = None) -> Path:
+    """Cost of every evaluation and the best so far."""
+    c = np.asarray(costs, dtype=float)
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    shown = np.where(np.isfinite(c), c, np.nan)
+    ax.plot(np.arange(1, c.size + 1), shown, ".", color="C0", label="evaluation")
+    best = np.fmin.accumulate(np.where(np.isfinite(c), c, np.inf))
+    ax.plot(
+        np.arange(1, c.size + 1),
+        np.where(np.isfinite(best), best, np.nan),
+        "-",
+        color="C1",
+        label="best so far",
+    )
+    if start is not None and math.isfinite(start):
+        ax.axhline(start, color="k", ls="--", lw=1, label="start")
+    ax.set_xlabel("evaluation")
+    ax.set_ylabel("cost")
+    if np.nanmin(shown) > 0 if np.isfinite(shown).any() else False:
+        ax.set_yscale("log")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    return _save(fig, path)

@@ -1,0 +1,190 @@
+"""Where the chunks of a study run: in this process, or as Ray tasks on a cluster.
+
+A backend takes a plan (picklable) and chunks of run indices and yields each chunk's
+rows **in the order of the chunks**, so the results file is the same whatever the
+backend. The plan fixes every run's inputs from ``(study seed, index)`` alone, so a
+Ray run gives the same numbers as a local one.
+
+* :class:`LocalBackend`: each chunk is one ``run_batch`` call here, in parallel over
+  this machine's cores (numba threads).
+* :class:`RayBackend`: each chunk is a Ray task (one CPU, numba limited to one thread
+  in it), on an existing cluster (``address="auto"``, ``"ray://host:10001"``) or a
+  local one started for the study. Needs the ``ray`` extra (``pip install
+  'deltarobot[ray]'``); imported only when used.
+"""
+
+from __future__ import annotations
+
+import os
+from collections import deque
+from collections.abc import Iterable, Iterator, Sequence
+from typing import TYPE_CHECKING, Any, Protocol
+
+from ..errors import MissingExtraError
+from .errors import StudyError
+
+if TYPE_CHECKING:
+    from .runner import Plan
+
+NAMES = ("local", "ray")
+
+
+class Backend(Protocol):
+    """Runs chunks of a plan; yields each chunk's rows in the order of ``chunks``."""
+
+    def map(self, plan: Plan, chunks: Iterable[Sequence[int]]) -> Iterator[list[dict[str, Any]]]:
+        """Rows of each chunk, in order."""
+        ...
+
+    def close(self) -> None:
+        """Release what the backend started."""
+        ...
+
+
+class LocalBackend:
+    """Chunks run one after the other in this process, each over all cores."""
+
+    def map(self, plan: Plan, chunks: Iterable[Sequence[int]]) -> Iterator[list[dict[str, Any]]]:
+        """Rows of each chunk, in order (see :func:`deltarobot.studies.runner.run_chunk`)."""
+        from .runner import run_chunk
+
+        for chunk in chunks:
+            yield run_chunk(plan, chunk)
+
+    def close(self) -> None:
+        """Nothing to release."""
+
+    def __enter__(self) -> LocalBackend:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def _ray_chunk(plan: Plan, indices: Sequence[int], threads: int) -> list[dict[str, Any]]:
+    """The body of a Ray task: one chunk, numba held to ``threads`` threads."""
+    import numba
+
+    from .runner import run_chunk
+
+    numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+    return run_chunk(plan, indices)
+
+
+def import_ray() -> Any:
+    """The ``ray`` module.
+
+    Raises
+    ------
+    MissingExtraError
+        Ray is not installed; the message names the extra.
+    """
+    try:
+        import ray
+    except ImportError:
+        raise MissingExtraError(
+            "the ray backend needs Ray: pip install 'deltarobot[ray]' (or 'ray[default]>=2.9')"
+        ) from None
+    return ray
+
+
+class RayBackend:
+    """Chunks as Ray tasks, on an existing cluster or on a local one started here.
+
+    Parameters
+    ----------
+    address : str, optional
+        Cluster to join (``"auto"``, ``"ray://host:10001"``, or ``$RAY_ADDRESS``);
+        default: start a local Ray with ``num_cpus`` CPUs, shut down by :meth:`close`.
+    num_cpus : int, optional
+        CPUs of a local Ray; default all of this machine's.
+    threads_per_task : int
+        numba threads in each task (and the CPUs it asks Ray for); default 1.
+    max_in_flight : int, optional
+        Tasks submitted ahead of the one being collected; default twice the cluster's CPUs.
+
+    Raises
+    ------
+    MissingExtraError
+        Ray is not installed.
+    StudyError
+        A count is not a whole number >= 1.
+    """
+
+    def __init__(
+        self,
+        address: str | None = None,
+        num_cpus: int | None = None,
+        threads_per_task: int = 1,
+        max_in_flight: int | None = None,
+    ) -> None:
+        for name, value in (
+            ("num_cpus", num_cpus),
+            ("threads_per_task", threads_per_task),
+            ("max_in_flight", max_in_flight),
+        ):
+            if value is not None and (not isinstance(value, int) or value < 1):
+                raise StudyError(f"RayBackend {name} must be a whole number >= 1, got {value!r}")
+        ray = import_ray()
+        self._ray = ray
+        self._started = False
+        address = address or os.environ.get("RAY_ADDRESS") or None
+        if not ray.is_initialized():
+            if address:
+                ray.init(address=address, log_to_driver=False)
+            else:
+                ray.init(
+                    num_cpus=num_cpus or os.cpu_count() or 1,
+                    include_dashboard=False,
+                    log_to_driver=False,
+                )
+                self._started = True
+        self.threads = threads_per_task
+        cpus = int(ray.cluster_resources().get("CPU", 1))
+        self.max_in_flight = max_in_flight or max(2, 2 * cpus // threads_per_task)
+        self._task = ray.remote(num_cpus=threads_per_task, max_retries=2)(_ray_chunk)
+
+    def map(self, plan: Plan, chunks: Iterable[Sequence[int]]) -> Iterator[list[dict[str, Any]]]:
+        """Rows of each chunk, in the order of ``chunks`` (tasks run ahead, in parallel)."""
+        ray = self._ray
+        plan_ref = ray.put(plan)
+        waiting: deque[Any] = deque()
+        try:
+            for chunk in chunks:
+                waiting.append(self._task.remote(plan_ref, list(chunk), self.threads))
+                if len(waiting) >= self.max_in_flight:
+                    yield ray.get(waiting.popleft())
+            while waiting:
+                yield ray.get(waiting.popleft())
+        finally:
+            for ref in waiting:  # interrupted: drop what is still queued
+                ray.cancel(ref, force=True)
+
+    def close(self) -> None:
+        """Shut down the local Ray this backend started (a joined cluster is left alone)."""
+        if self._started and self._ray.is_initialized():
+            self._ray.shutdown()
+            self._started = False
+
+    def __enter__(self) -> RayBackend:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def get_backend(name: str, address: str | None = None, num_cpus: int | None = None) -> Backend:
+    """The backend called ``name`` (one of :data:`NAMES`).
+
+    Raises
+    ------
+    StudyError
+        Unknown name.
+    MissingExtraError
+        ``"ray"`` without Ray installed.
+    """
+    if name == "local":
+        return LocalBackend()
+    if name == "ray":
+        return RayBackend(address=address, num_cpus=num_cpus)
+    raise StudyError(f"--backend {name!r} is not known; choose one of {', '.join(NAMES)}")

@@ -1,0 +1,323 @@
+"""The batch engine: many closed loops at once on the compiled path, metrics per run.
+
+:func:`run_jobs` turns a list of :class:`Job` (a scenario plus the two inputs a scenario
+cannot hold: an initial joint error and disturbance phase offsets) into the arrays of
+:func:`deltarobot.sim._compiled.run_batch`, which runs them in parallel over all cores
+(``numba.prange``), and computes each run's metrics with :func:`deltarobot.metrics.compute`
+right after its chunk; the time series of a chunk, ``(B, N + 1, ...)`` arrays, are then
+dropped, so memory stays bounded by the chunk size.
+
+Each run's inputs come from :func:`deltarobot.sim.simulator.loop_inputs`, the same
+function :func:`deltarobot.simulate` uses, so a batch run gives what ``simulate`` gives
+for the same scenario (tests check it).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .. import metrics as _metrics
+from ..control import CompiledController
+from ..metrics import Metrics
+from ..references import JointReference
+from ..robot import DeltaRobot
+from ..scenarios import ControlMode, PlantKind, Scenario
+from ..sim import _compiled as C
+from ..sim.simulator import diverged, half_step_reference, loop_inputs
+from ..trajectories import Trajectory
+from .errors import StudyError
+
+FloatArray = NDArray[np.float64]
+
+#: runs per call of ``run_batch`` unless told otherwise (memory ~ 2 MB per run at 10 s)
+DEFAULT_CHUNK = 32
+
+#: loop status 0: finished
+OK = 0
+
+
+@dataclass(frozen=True)
+class Job:
+    """One run of a batch.
+
+    Attributes
+    ----------
+    index : int
+        The run's number in its study.
+    scenario : Scenario
+        Everything a scenario holds (plant, controller and gains, disturbance, sensor).
+    initial_error : ndarray, shape (3,), optional
+        Added to the initial joint angles [rad] (the robot starts at rest off the path).
+    phase_offset : ndarray, shape (3, K), optional
+        Added to the phase of each disturbance sinusoid [rad].
+    """
+
+    index: int
+    scenario: Scenario
+    initial_error: FloatArray | None = None
+    phase_offset: FloatArray | None = None
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What one run gave: status 0 with its metrics, or the loop status and why it stopped."""
+
+    index: int
+    status: int
+    reason: str = ""
+    metrics: Metrics | None = None
+    stopped_at_s: float = math.nan
+
+    @property
+    def ok(self) -> bool:
+        """Whether the run finished."""
+        return self.status == OK
+
+
+# the fields every run of one batch must share (they are scalars of run_batch)
+_SHARED = (
+    "robot",
+    "trajectory",
+    "duration",
+    "dt",
+    "mode",
+    "control_period",
+    "controller_model",
+    "torque_limit",
+)
+
+
+_REFERENCES: dict[tuple[DeltaRobot, Trajectory, float, float], JointReference] = {}
+
+
+def shared_reference(scenario: Scenario) -> JointReference:
+    """The joint reference on the half-step grid (cached: a batch shares it).
+
+    Raises
+    ------
+    UnreachableError
+        The trajectory leaves the workspace.
+    """
+    key = (scenario.robot, scenario.trajectory, scenario.duration, scenario.dt)
+    ref = _REFERENCES.get(key)
+    if ref is None:
+        if len(_REFERENCES) >= 8:
+            _REFERENCES.clear()
+        ref = _REFERENCES[key] = half_step_reference(scenario)
+    return ref
+
+
+def check_batchable(scenario: Scenario) -> None:
+    """Check that ``scenario`` can run on the batch engine.
+
+    Raises
+    ------
+    StudyError
+        A MuJoCo plant, a Python controller, or a run shorter than the metrics' window.
+    """
+    if scenario.plant is PlantKind.MUJOCO:
+        raise StudyError(
+            "studies run on the compiled analytic plants (plant.model = 'rigid' or 'lumped'), "
+            f"not {scenario.plant.value!r}"
+        )
+    if not isinstance(scenario.controller, CompiledController):
+        raise StudyError(
+            "studies need a built-in controller (the compiled path); "
+            f"{type(scenario.controller).__name__} is a Python controller"
+        )
+    if scenario.duration < _metrics.T_STEADY:
+        raise StudyError(
+            f"duration {scenario.duration:g} s is shorter than the metrics' steady-state "
+            f"window (t >= {_metrics.T_STEADY:g} s); use at least {_metrics.T_STEADY + 0.5:g} s"
+        )
+
+
+def _check_shared(jobs: Sequence[Job]) -> Scenario:
+    first = jobs[0].scenario
+    check_batchable(first)
+    ctrl0 = first.controller
+    assert isinstance(ctrl0, CompiledController)
+    for job in jobs[1:]:
+        sc = job.scenario
+        check_batchable(sc)
+        for name in _SHARED:
+            if getattr(sc, name) != getattr(first, name):
+                raise StudyError(
+                    f"run {job.index}: {name} differs from run {jobs[0].index}'s; the runs of "
+                    f"one batch share {', '.join(_SHARED)}"
+                )
+        ctrl = sc.controller
+        assert isinstance(ctrl, CompiledController)
+        if ctrl.kind != ctrl0.kind:
+            raise StudyError(
+                f"run {job.index}: controller {sc.controller_name!r} differs in kind from "
+                f"{first.controller_name!r}; a batch runs one controller family"
+            )
+    return first
+
+
+def _gain_vector(scenario: Scenario) -> FloatArray:
+    ctrl = scenario.controller
+    assert isinstance(ctrl, CompiledController)  # checked by check_batchable
+    return ctrl.gain_vector
+
+
+@dataclass(frozen=True)
+class BatchInputs:
+    """The arrays of one ``run_batch`` call (per-run arrays have a leading batch axis B).
+
+    ``x0`` (B, 6 + nz) holds the initial ``[q, q̇, z]`` with the jobs' initial errors
+    added; ``dist`` (B, 3, K, 3) the disturbance tables (amplitude [N m], ω [rad/s],
+    phase [rad]) with the jobs' phase offsets added, padded with zero amplitudes to
+    the largest K of the batch.
+    """
+
+    scenario: Scenario  # the first job's: the shared settings
+    reference: JointReference
+    geom: FloatArray
+    pparams: FloatArray
+    cparams: FloatArray
+    frozen: bool
+    fixed: FloatArray
+    kind: int
+    gains: FloatArray
+    nz: int
+    run: FloatArray
+    dist: FloatArray
+    x0: FloatArray
+
+
+def batch_inputs(jobs: Sequence[Job]) -> BatchInputs:
+    """Stack the loop inputs of ``jobs`` (each from ``loop_inputs``, as ``simulate`` does).
+
+    Raises
+    ------
+    StudyError
+        No jobs, jobs that cannot share one batch, or a phase offset of the wrong shape.
+    UnreachableError
+        The trajectory leaves the workspace.
+    """
+    if not jobs:
+        raise StudyError("a batch needs at least one run")
+    first = _check_shared(jobs)
+    ref = shared_reference(first)
+    ctrl0 = first.controller
+    assert isinstance(ctrl0, CompiledController)
+    b = len(jobs)
+    inputs = [loop_inputs(job.scenario, ref) for job in jobs]
+    k_max = max(li.dist.shape[1] for li in inputs)
+    dist = np.zeros((b, 3, k_max, 3))
+    x0 = np.stack([li.x0 for li in inputs])
+    for i, (job, li) in enumerate(zip(jobs, inputs, strict=True)):
+        k = li.dist.shape[1]
+        dist[i, :, :k, :] = li.dist
+        if job.phase_offset is not None:
+            offset = np.asarray(job.phase_offset, dtype=float)
+            if offset.shape != (3, k):
+                raise StudyError(
+                    f"run {job.index}: phase_offset must have shape (3, {k}), got {offset.shape}"
+                )
+            dist[i, :, :k, 2] += offset
+        if job.initial_error is not None:
+            x0[i, 0:3] += np.asarray(job.initial_error, dtype=float).reshape(3)
+    li0 = inputs[0]
+    return BatchInputs(
+        first,
+        ref,
+        li0.geom,
+        np.stack([li.plant_params for li in inputs]),
+        np.stack([li.model_params for li in inputs]),
+        li0.frozen,
+        li0.fixed,
+        ctrl0.kind,
+        np.stack([_gain_vector(job.scenario) for job in jobs]),
+        ctrl0.n_states,
+        np.stack([li.run for li in inputs]),
+        dist,
+        x0,
+    )
+
+
+def run_jobs(jobs: Sequence[Job]) -> list[Outcome]:
+    """Run ``jobs`` in one call of ``run_batch`` and return their outcomes, in order.
+
+    Parameters
+    ----------
+    jobs : sequence of Job
+        Runs that share the fields listed in ``_SHARED`` and one controller family;
+        the chunk size is ``len(jobs)`` (memory ~ ``len(jobs) * (N + 1) * (18 + nz) * 8``
+        bytes).
+
+    Returns
+    -------
+    list of Outcome
+        A run that diverged has its loop status, the time and the reason; it does not
+        stop the others.
+
+    Raises
+    ------
+    StudyError
+        The jobs cannot share one batch (see :func:`check_batchable`).
+    UnreachableError
+        The trajectory leaves the workspace.
+    """
+    if not jobs:
+        return []
+    bi = batch_inputs(jobs)
+    first, ref = bi.scenario, bi.reference
+    b = len(jobs)
+    n = first.n_steps
+    out_x = np.zeros((b, n + 1, 6 + bi.nz))
+    out_tau = np.zeros((b, n + 1, 3))
+    out_s = np.zeros((b, n + 1, 3))
+    out_p = np.zeros((b, n + 1, 3))
+    status = np.zeros(b, dtype=np.int64)
+    last = np.zeros(b, dtype=np.int64)
+    C.run_batch(
+        bi.geom,
+        bi.pparams,
+        bi.cparams,
+        bi.frozen,
+        bi.fixed,
+        bi.kind,
+        bi.gains,
+        bi.nz,
+        first.torque_limit,
+        bi.run,
+        bi.dist,
+        bi.x0,
+        first.dt,
+        n,
+        0 if first.mode is ControlMode.CONTINUOUS else 1,
+        first.control_ratio,
+        ref.q,
+        ref.dq,
+        ref.ddq,
+        out_x,
+        out_tau,
+        out_s,
+        out_p,
+        status,
+        last,
+    )
+    t = ref.t[::2]
+    q_ref = ref.q[::2]
+    p_ref = ref.p[::2]
+    outcomes = []
+    for i, job in enumerate(jobs):
+        st = int(status[i])
+        if st != OK:
+            step = int(last[i])
+            err = diverged(job.scenario, st, step, out_x[i, min(step, n)])
+            outcomes.append(Outcome(job.index, st, str(err), None, step * first.dt))
+            continue
+        m = _metrics.compute(
+            t, out_x[i, :, 0:3], q_ref, out_x[i, :, 3:6], out_tau[i], out_p[i], p_ref
+        )
+        outcomes.append(Outcome(job.index, OK, "", m, first.duration))
+    return outcomes

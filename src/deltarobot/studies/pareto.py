@@ -1,0 +1,384 @@
+"""Precision against chattering, per controller family: Pareto fronts over their gains.
+
+A claim that one controller chatters less than another is fair only at equal
+precision. :func:`run_pareto` sweeps, for each family, one or two of its key gains
+(defaults in :data:`DEFAULT_GRIDS`, or ``--grid FAMILY.KEY=SPEC``) on the same Monte
+Carlo samples, takes each gain point's mean joint RMS error and mean chattering index
+over the samples (points where a sample diverged are left out), and keeps each
+family's non-dominated points, its front. For every precision level ``r`` it then
+compares the fronts: ``c_f(r)``, the least chattering family ``f`` reaches with RMS
+``<= r``; the family with the least ``c_f(r)`` dominates at ``r``. ``pareto.md`` says
+which family dominates over which range of RMS, and by how much.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .. import control
+from ..scenarios import Scenario
+from .backends import Backend
+from .batch import DEFAULT_CHUNK
+from .cost import CostWeights
+from .errors import StudyError
+from .sweep import Axis, SweepResult, parse_axis, run_sweep
+
+#: the gains swept per family when no --grid names that family
+DEFAULT_GRIDS: dict[str, tuple[str, ...]] = {
+    "CSMC": ("k_s=0.25:8:5:log", "epsilon=10:1000:4:log"),
+    "ANFTSMC": ("eta=10:160:5:log", "epsilon=2e-5:2e-2:4:log"),
+    "RNFTSMC": ("eta=10:160:5:log", "epsilon=2e-5:2e-2:4:log"),
+    "PDGravity": ("kp=25:400:5:log", "kd=1.5:24:4:log"),
+    "ComputedTorque": ("kp=225:3600:5:log", "kd=15:120:4:log"),
+}
+
+
+def pareto_mask(rms: ArrayLike, chattering: ArrayLike) -> NDArray[np.bool_]:
+    """Which points are non-dominated (no other point is at least as good in both and
+    better in one); points with a non-finite value are never on the front."""
+    r = np.asarray(rms, dtype=float)
+    c = np.asarray(chattering, dtype=float)
+    ok = np.isfinite(r) & np.isfinite(c)
+    mask = np.zeros(r.shape, dtype=bool)
+    idx = np.flatnonzero(ok)
+    for i in idx:
+        dominated = (r[idx] <= r[i]) & (c[idx] <= c[i]) & ((r[idx] < r[i]) | (c[idx] < c[i]))
+        mask[i] = not dominated.any()
+    return mask
+
+
+def front_curve(rms: ArrayLike, chattering: ArrayLike, levels: ArrayLike) -> NDArray[np.float64]:
+    """``c(r)`` at each level: the least chattering among points with RMS ``<= r`` (inf
+    where none)."""
+    r = np.asarray(rms, dtype=float)
+    c = np.asarray(chattering, dtype=float)
+    ok = np.isfinite(r) & np.isfinite(c)
+    r, c = r[ok], c[ok]
+    out = np.full(np.shape(levels), np.inf)
+    for i, level in enumerate(np.asarray(levels, dtype=float)):
+        sel = r <= level
+        if sel.any():
+            out[i] = c[sel].min()
+    return out
+
+
+@dataclass(frozen=True)
+class Dominance:
+    """A range of precision over which one family has the least chattering.
+
+    ``rms_low``, ``rms_high`` [rad]; ``winner``; ``runner_up``: the family with the
+    next least chattering; ``ratio_min``, ``ratio_max``: the runner-up's least
+    chattering over the winner's across the range (inf where only the winner reaches
+    that precision).
+    """
+
+    rms_low: float
+    rms_high: float
+    winner: str
+    runner_up: str
+    ratio_min: float
+    ratio_max: float
+
+
+def dominance(
+    fronts: Mapping[str, tuple[ArrayLike, ArrayLike]], n_levels: int = 200
+) -> list[Dominance]:
+    """Ranges of RMS and the family that dominates each (see the module docstring)."""
+    names = list(fronts)
+    all_r = np.concatenate([np.asarray(r, dtype=float) for r, _ in fronts.values()])
+    all_r = all_r[np.isfinite(all_r) & (all_r > 0)]
+    if all_r.size == 0 or len(names) < 1:
+        return []
+    levels = (
+        np.geomspace(all_r.min(), all_r.max(), n_levels)
+        if all_r.min() < all_r.max()
+        else np.array([all_r.min()])
+    )
+    levels[0], levels[-1] = all_r.min(), all_r.max()  # exact ends: the extreme points count
+    curves = np.stack([front_curve(*fronts[n], levels) for n in names])
+    out: list[Dominance] = []
+    start = 0
+    winners: list[tuple[int, bool]] = []  # (winner, whether another family reaches r)
+    for i in range(levels.size):
+        col = curves[:, i]
+        w = int(np.argmin(col)) if np.isfinite(col).any() else -1
+        winners.append((w, int(np.isfinite(col).sum()) > 1))
+    for i in range(1, levels.size + 1):
+        if i == levels.size or winners[i] != winners[start]:
+            w = winners[start][0]
+            if w >= 0:
+                block = curves[:, start:i]
+                others = [j for j in range(len(names)) if j != w]
+                if others:
+                    rest = block[others]
+                    runner = others[int(np.argmin(rest.min(axis=1)))]
+                    ratios = rest.min(axis=0) / block[w]
+                else:
+                    runner, ratios = w, np.array([math.inf])
+                out.append(
+                    Dominance(
+                        float(levels[start]),
+                        float(levels[i - 1]),
+                        names[w],
+                        names[runner] if runner != w else "-",
+                        float(ratios.min()),
+                        float(ratios.max()),
+                    )
+                )
+            start = i
+    return out
+
+
+@dataclass(frozen=True)
+class ParetoResult:
+    """Sweeps per family, their fronts and the dominance ranges.
+
+    Attributes
+    ----------
+    out : Path
+    sweeps : dict of SweepResult, by family
+    fronts : dict of list of dict
+        Each family's front points (gains, RMS, chattering), by increasing RMS.
+    dominance : list of Dominance
+    """
+
+    out: Path
+    sweeps: dict[str, SweepResult]
+    fronts: dict[str, list[dict[str, Any]]]
+    dominance: list[Dominance]
+
+
+def split_grids(families: Sequence[str], items: Sequence[str]) -> dict[str, tuple[Axis, ...]]:
+    """``--grid FAMILY.KEY=SPEC`` options by family; defaults for families without one.
+
+    Raises
+    ------
+    StudyError
+        An option without ``FAMILY.``, a family not in ``families``, or more than two
+        keys for one family.
+    """
+    given: dict[str, list[Axis]] = {}
+    for item in items:
+        head, sep, rest = item.partition(".")
+        if not sep or "=" in head or head not in families:
+            raise StudyError(
+                f"--grid {item!r}: write FAMILY.KEY=SPEC with FAMILY one of {', '.join(families)}"
+            )
+        given.setdefault(head, []).append(parse_axis(rest))
+    out: dict[str, tuple[Axis, ...]] = {}
+    for fam in families:
+        if fam in given:
+            axes = tuple(given[fam])
+        else:
+            cls = type(control.get(fam)).__name__
+            axes = tuple(parse_axis(t) for t in DEFAULT_GRIDS.get(cls, ()))
+            if not axes:
+                raise StudyError(f"no default grid for {fam!r}; give --grid {fam}.KEY=SPEC")
+        if len(axes) > 2:
+            raise StudyError(f"--grid: a front sweeps 1 or 2 gains of {fam!r}, got {len(axes)}")
+        out[fam] = axes
+    return out
+
+
+def run_pareto(
+    base: Scenario,
+    controllers: Sequence[str] = ("anftsmc", "csmc"),
+    grid: Sequence[str] = (),
+    *,
+    n_samples: int = 4,
+    vary: Sequence[str] = (),
+    seed: int = 0,
+    out: Path | str = "pareto",
+    resume: bool = False,
+    backend: Backend | None = None,
+    chunk: int = DEFAULT_CHUNK,
+    progress: bool = True,
+    figures: bool = True,
+) -> ParetoResult:
+    """Fronts of tracking RMS against chattering for each controller family.
+
+    Parameters
+    ----------
+    base : Scenario
+    controllers : sequence of str
+        Built-in controller names (each a family with its named gain set as the base).
+    grid : sequence of str
+        ``FAMILY.KEY=SPEC`` options (see :mod:`deltarobot.studies.sweep`); families
+        without one use :data:`DEFAULT_GRIDS`.
+    n_samples, vary, seed, out, resume, backend, chunk, progress
+        As :func:`deltarobot.studies.sweep.run_sweep`; every family sees the same samples.
+    figures : bool
+        Draw the fronts (and each sweep's heat maps).
+
+    Raises
+    ------
+    StudyError
+        Unknown controller, bad grid or vary option, or existing results without resume.
+    """
+    names = [c.strip() for c in controllers if c.strip()]
+    unknown = [n for n in names if n not in control.NAMES]
+    if unknown or not names:
+        raise StudyError(
+            f"--controllers: unknown {unknown or 'empty list'}; "
+            f"choose from {', '.join(control.NAMES)}"
+        )
+    if len(set(names)) != len(names):
+        raise StudyError("--controllers: a family is named twice")
+    axes = split_grids(names, grid)
+    folder = Path(out)
+    sweeps: dict[str, SweepResult] = {}
+    for fam in names:
+        sweeps[fam] = run_sweep(
+            base,
+            axes[fam],
+            controller=fam,
+            n_samples=n_samples,
+            vary=vary,
+            seed=seed,
+            out=folder / fam,
+            resume=resume,
+            backend=backend,
+            chunk=chunk,
+            progress=progress,
+            weights=CostWeights(),
+            figures=figures,
+        )
+    fronts: dict[str, list[dict[str, Any]]] = {}
+    curves: dict[str, tuple[ArrayLike, ArrayLike]] = {}
+    plot: dict[str, tuple[ArrayLike, ArrayLike, ArrayLike]] = {}
+    for fam, sw in sweeps.items():
+        pts = [p for p in sw.points if p["diverged"] == 0.0]
+        r = np.array([p["rms_joint_error_rad"] for p in pts], dtype=float)
+        c = np.array([p["chattering_Nm_per_s"] for p in pts], dtype=float)
+        mask = pareto_mask(r, c)
+        fronts[fam] = sorted(
+            (p for p, m in zip(pts, mask, strict=True) if m), key=lambda p: p["rms_joint_error_rad"]
+        )
+        curves[fam] = (r, c)
+        plot[fam] = (r, c, mask)
+    dom = dominance(curves)
+    write_fronts(fronts, folder / "fronts.csv")
+    fig = None
+    if figures:
+        from ..report.study_figures import pareto as draw
+
+        fig = draw(
+            plot, folder / "pareto.png", title=f"Precision against chattering on {base.name}"
+        )
+    result = ParetoResult(folder, sweeps, fronts, dom)
+    (folder / "pareto.md").write_text(report_markdown(base, result, axes, n_samples, vary, fig))
+    return result
+
+
+def write_fronts(fronts: Mapping[str, Sequence[Mapping[str, Any]]], path: Path) -> Path:
+    """``fronts.csv``: family, point, gains (as ``key=value;…``), RMS, chattering, cost."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(
+            [
+                "family",
+                "point",
+                "gains",
+                "rms_joint_error_rad",
+                "chattering_Nm_per_s",
+                "peak_torque_Nm",
+                "cost",
+            ]
+        )
+        for fam, pts in fronts.items():
+            for p in pts:
+                gains = ";".join(f"{k}={p[k]!r}" for k in p if k not in _SUMMARY_KEYS)
+                w.writerow(
+                    [
+                        fam,
+                        p["point"],
+                        gains,
+                        repr(p["rms_joint_error_rad"]),
+                        repr(p["chattering_Nm_per_s"]),
+                        repr(p["peak_torque_Nm"]),
+                        repr(p["cost"]),
+                    ]
+                )
+    return path
+
+
+_SUMMARY_KEYS = {
+    "point",
+    "cost",
+    "rms_joint_error_rad",
+    "chattering_Nm_per_s",
+    "peak_torque_Nm",
+    "diverged",
+    "samples",
+}
+
+
+def _gains_text(p: Mapping[str, Any]) -> str:
+    return ", ".join(f"{k} = {p[k]:.4g}" for k in p if k not in _SUMMARY_KEYS)
+
+
+def report_markdown(
+    base: Scenario,
+    result: ParetoResult,
+    axes: Mapping[str, Sequence[Axis]],
+    n_samples: int,
+    vary: Sequence[str],
+    figure: Path | None,
+) -> str:
+    """``pareto.md``: the fronts and which family dominates where."""
+    out = [
+        f"# Precision against chattering on `{base.name}`",
+        "",
+        f"Each family's gains were swept on the same {n_samples} Monte Carlo sample(s)"
+        + (f" (varied: {', '.join(f'`{v}`' for v in vary)})" if vary else " (nominal)")
+        + "; a gain point's RMS and chattering are means over the samples, and points "
+        "where a sample diverged are left out. A family *dominates* at a precision r when "
+        "the least chattering it reaches with RMS <= r is below every other family's.",
+        "",
+        "## Who dominates where",
+        "",
+    ]
+    if not result.dominance:
+        out.append("No gain point of any family finished on every sample.")
+    for d in result.dominance:
+        lo, hi = 1e3 * d.rms_low, 1e3 * d.rms_high
+        if math.isinf(d.ratio_min):
+            how = f"only `{d.winner}` reaches this precision"
+        else:
+            span = (
+                f"{d.ratio_min:.3g}×"
+                if math.isclose(d.ratio_min, d.ratio_max, rel_tol=0.005)
+                else f"{d.ratio_min:.3g}× to "
+                + ("∞" if math.isinf(d.ratio_max) else f"{d.ratio_max:.3g}×")
+            )
+            how = f"`{d.winner}` chatters less than `{d.runner_up}`, by {span}"
+        out.append(f"- joint RMS {lo:.3g} – {hi:.3g} mrad: {how}")
+    out += ["", "## Fronts", ""]
+    for fam, pts in result.fronts.items():
+        ax = ", ".join(f"`{a.key}` ({len(a.values)} values)" for a in axes[fam])
+        sw = result.sweeps[fam]
+        n_div = sum(1 for p in sw.points if p["diverged"] > 0)
+        out += [
+            f"### `{fam}` (swept {ax}; {len(sw.points)} points, {n_div} with a divergence)",
+            "",
+            "| gains | joint RMS [mrad] | chattering [N m/s] | peak τ [N m] |",
+            "|---|---|---|---|",
+        ]
+        for p in pts:
+            out.append(
+                f"| {_gains_text(p)} | {1e3 * p['rms_joint_error_rad']:.4g} | "
+                f"{p['chattering_Nm_per_s']:.4g} | {p['peak_torque_Nm']:.4g} |"
+            )
+        out.append("")
+    if figure is not None:
+        out += [f"![fronts]({figure.name})", ""]
+    return "\n".join(out)

@@ -1,0 +1,414 @@
+"""Gain tuning: minimise the study cost over log-gains with scipy.optimize.
+
+The search variables are ``u = log(g)`` for the chosen gain keys, inside bounds
+(default a factor 10 either side of the starting gains, ``--bounds KEY=A:B`` to set
+them); one evaluation runs the gains on the same ``M`` Monte Carlo samples (common
+random numbers, so evaluations differ by the gains only) as one batch and returns the
+cost of :mod:`deltarobot.studies.cost`. The budget is the number of evaluations
+(``M`` runs each).
+
+* ``nelder-mead`` (default): :func:`scipy.optimize.minimize` from the starting gains
+  with an initial simplex of a factor 2 per key; never returns worse than the start.
+* ``differential-evolution``: :func:`scipy.optimize.differential_evolution`,
+  vectorised, so a whole population runs as one batch; seeded by the study seed and
+  started from a population that includes the starting gains.
+
+Outputs in the folder: ``evaluations.csv`` (each evaluation as it finishes: gains and
+cost terms), ``tuned.toml`` (the scenario with the best gains in
+``[controller.gains]``, for ``deltarobot run``), ``gains.toml`` (the ``[controller]``
+table alone), ``report.md`` and ``figures/tuning.png``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import tomli_w
+
+from ..scenarios import Scenario
+from . import store as _store
+from .backends import Backend, LocalBackend
+from .batch import DEFAULT_CHUNK
+from .cost import CostWeights, point_summary
+from .errors import StudyError
+from .gains import base_controller, check_keys, gain_value, scenario_with_gains
+from .runner import GainPlan, chunks
+from .sampling import parse_number, parse_vary, spec_texts
+
+METHODS = ("nelder-mead", "differential-evolution")
+
+#: keys tuned when none are given, by controller class
+DEFAULT_KEYS = {
+    "CSMC": ("lam", "k_pd", "k_s"),
+    "RNFTSMC": ("k", "eta", "epsilon"),
+    "ANFTSMC": ("k", "eta", "epsilon"),
+    "PDGravity": ("kp", "kd"),
+    "ComputedTorque": ("kp", "kd"),
+}
+
+EVAL_COLUMNS = ["cost", "rms_joint_error_rad", "chattering_Nm_per_s", "peak_torque_Nm", "diverged"]
+
+
+@dataclass(frozen=True)
+class TuneResult:
+    """What a tuning run found.
+
+    Attributes
+    ----------
+    out : Path
+    keys : tuple of str
+    start_gains, best_gains : dict
+        Gains at the start and the best found.
+    start_cost, best_cost : float
+    evaluations : list of dict
+        Every evaluation: ``index``, the gains, ``cost`` and its terms.
+    scenario : Scenario
+        ``base`` with the best gains (what ``tuned.toml`` holds).
+    wall_s : float
+    """
+
+    out: Path
+    keys: tuple[str, ...]
+    start_gains: dict[str, float]
+    start_cost: float
+    best_gains: dict[str, float]
+    best_cost: float
+    evaluations: list[dict[str, Any]]
+    scenario: Scenario
+    wall_s: float
+
+
+def parse_bounds(items: Sequence[str]) -> dict[str, tuple[float, float]]:
+    """``KEY=A:B`` options (``0 < A < B``) as a dictionary.
+
+    Raises
+    ------
+    StudyError
+        Bad syntax, a repeated key, or bounds that are not ``0 < A < B``.
+    """
+    out: dict[str, tuple[float, float]] = {}
+    for item in items:
+        key, sep, spec = (s.strip() for s in item.partition("="))
+        parts = spec.split(":")
+        if not sep or len(parts) != 2:
+            raise StudyError(f"--bounds {item!r}: expected KEY=A:B with 0 < A < B")
+        a = parse_number(parts[0], f"--bounds {key} lower")
+        b = parse_number(parts[1], f"--bounds {key} upper")
+        if not 0 < a < b:
+            raise StudyError(
+                f"--bounds {key}={spec}: need 0 < A < B (the search is over log-gains)"
+            )
+        if key in out:
+            raise StudyError(f"--bounds: key {key!r} is given twice")
+        out[key] = (a, b)
+    return out
+
+
+class _Objective:
+    """Cost of gain vectors, each evaluation recorded as it finishes."""
+
+    def __init__(
+        self,
+        base: Scenario,
+        name: str,
+        ctrl: Any,
+        keys: tuple[str, ...],
+        specs: tuple[Any, ...],
+        seed: int,
+        n_samples: int,
+        weights: CostWeights,
+        backend: Backend,
+        chunk: int,
+        store: _store.ResultStore,
+        budget: int,
+        progress: bool,
+    ) -> None:
+        self.base, self.name, self.ctrl, self.keys = base, name, ctrl, keys
+        self.specs, self.seed, self.n_samples = specs, seed, n_samples
+        self.weights, self.backend, self.chunk, self.store = weights, backend, chunk, store
+        self.budget = budget
+        self.evaluations: list[dict[str, Any]] = []
+        self._memo: dict[tuple[float, ...], float] = {}
+        from tqdm import tqdm
+
+        self.bar = tqdm(total=budget, unit="eval", desc="tune", disable=not progress)
+
+    def gains(self, u: np.ndarray) -> dict[str, float]:
+        return {k: float(math.exp(v)) for k, v in zip(self.keys, u, strict=True)}
+
+    def many(self, us: Sequence[np.ndarray]) -> list[float]:
+        """Costs of several log-gain vectors, run as one batch (memoised)."""
+        keys = [tuple(np.round(np.asarray(u, dtype=float), 12)) for u in us]
+        todo = [k for k in dict.fromkeys(keys) if k not in self._memo]
+        room = self.budget - len(self.evaluations)
+        over = todo[max(room, 0) :]
+        todo = todo[: max(room, 0)]
+        for k in over:  # past the budget: not run, so never chosen
+            self._memo.setdefault(k, math.inf)
+        if todo:
+            points = [self.gains(np.asarray(k)) for k in todo]
+            plan = GainPlan.from_points(
+                self.base, self.name, self.ctrl, points, self.specs, self.seed, self.n_samples
+            )
+            rows = [
+                r
+                for rs in self.backend.map(plan, chunks(list(range(plan.n_runs)), self.chunk))
+                for r in rs
+            ]
+            by_point: dict[int, list[dict[str, Any]]] = {}
+            for r in rows:
+                by_point.setdefault(int(r["point"]), []).append(r)
+            records = []
+            for p, k in enumerate(todo):
+                s = point_summary(
+                    by_point[p], self.base.duration, self.base.torque_limit, self.weights
+                )
+                self._memo[k] = s["cost"]
+                rec = {"index": len(self.evaluations), **points[p], **s}
+                self.evaluations.append(rec)
+                records.append(rec)
+            self.store.append(records)
+            self.bar.update(len(records))
+            best = min(e["cost"] for e in self.evaluations)
+            self.bar.set_postfix_str(f"best cost {best:.4g}", refresh=False)
+        return [self._memo[k] for k in keys]
+
+    def __call__(self, u: np.ndarray) -> float:
+        return self.many([u])[0]
+
+    def vectorised(self, x: np.ndarray) -> np.ndarray:
+        """differential_evolution's vectorised call: ``x`` (D, S) -> (S,)."""
+        arr = np.atleast_2d(np.asarray(x, dtype=float))
+        return np.asarray(self.many([arr[:, i] for i in range(arr.shape[1])]))
+
+
+def run_tune(
+    base: Scenario,
+    *,
+    controller: str | None = None,
+    keys: Sequence[str] | None = None,
+    bounds: Sequence[str] | Mapping[str, tuple[float, float]] = (),
+    n_samples: int = 4,
+    vary: Sequence[str] = (),
+    seed: int = 0,
+    budget: int = 40,
+    method: str = "nelder-mead",
+    out: Path | str = "tune",
+    backend: Backend | None = None,
+    chunk: int = DEFAULT_CHUNK,
+    progress: bool = True,
+    weights: CostWeights | None = None,
+    figures: bool = True,
+) -> TuneResult:
+    """Search gains of ``controller`` that minimise the cost over Monte Carlo samples.
+
+    Parameters
+    ----------
+    base : Scenario
+    controller : str, optional
+        Built-in controller whose named gain set is the start; default the scenario's
+        own controller and gains.
+    keys : sequence of str, optional
+        Gains to tune (default :data:`DEFAULT_KEYS` of the controller's class).
+    bounds : sequence of str or mapping
+        ``KEY=A:B`` per key (default ``start / 10 : start * 10``).
+    n_samples : int
+        Monte Carlo samples per evaluation.
+    vary : sequence of str
+        ``--vary`` options of the samples.
+    seed : int
+        Study seed (samples, and the differential-evolution population).
+    budget : int
+        Most cost evaluations (each ``n_samples`` runs), >= 2.
+    method : str
+        One of :data:`METHODS`.
+    out, backend, chunk, progress
+        As :func:`deltarobot.studies.montecarlo.run_montecarlo`.
+    weights : CostWeights, optional
+        Cost weights.
+    figures : bool
+        Draw the cost history.
+
+    Returns
+    -------
+    TuneResult
+
+    Raises
+    ------
+    StudyError
+        Unknown method, key or bound, a budget < 2, starting gains outside the bounds
+        or not > 0, or existing results in ``out``.
+    """
+    from scipy import optimize
+
+    if method not in METHODS:
+        raise StudyError(f"--method {method!r} is not known; choose one of {', '.join(METHODS)}")
+    if isinstance(budget, bool) or not isinstance(budget, int) or budget < 2:
+        raise StudyError(f"--budget must be a whole number >= 2 evaluations, got {budget!r}")
+    name, ctrl = base_controller(base, controller)
+    tuned_keys = tuple(keys) if keys else DEFAULT_KEYS.get(type(ctrl).__name__, ())
+    if not tuned_keys:
+        raise StudyError(f"give the gains to tune with --gains for controller {name!r}")
+    check_keys(ctrl, name, tuned_keys)
+    bnd = dict(bounds) if isinstance(bounds, Mapping) else parse_bounds(bounds)
+    check_keys(ctrl, name, bnd)
+    extra = sorted(set(bnd) - set(tuned_keys))
+    if extra:
+        raise StudyError(f"--bounds for {extra}, which are not tuned (--gains {tuned_keys})")
+    start = {k: gain_value(ctrl, k) for k in tuned_keys}
+    lo, hi = [], []
+    for k in tuned_keys:
+        if not start[k] > 0:
+            raise StudyError(f"the starting gain {k} = {start[k]!r} must be > 0 (log search)")
+        a, b = bnd.get(k, (start[k] / 10.0, start[k] * 10.0))
+        if not a <= start[k] <= b:
+            raise StudyError(f"the starting gain {k} = {start[k]:.4g} is outside --bounds {a}:{b}")
+        lo.append(math.log(a))
+        hi.append(math.log(b))
+    specs = parse_vary(vary)
+    w = weights or CostWeights()
+    folder = Path(out)
+    definition = {
+        "scenario": base.to_dict(),
+        "controller": name,
+        "keys": list(tuned_keys),
+        "bounds": {
+            k: [math.exp(a), math.exp(b)] for k, a, b in zip(tuned_keys, lo, hi, strict=True)
+        },
+        "samples": n_samples,
+        "vary": spec_texts(specs),
+        "seed": seed,
+        "budget": budget,
+        "method": method,
+        "weights": dataclasses.asdict(w),
+    }
+    _store.write_definition(folder, "tune", definition, resume=False, ignore=())
+    store = _store.ResultStore(
+        folder / "evaluations.csv", ["index", *tuned_keys, *EVAL_COLUMNS], resume=False
+    )
+    backend = backend or LocalBackend()
+    # checks the base and the samples before the search starts
+    GainPlan.from_points(base, name, ctrl, [start], specs, int(seed), int(n_samples))
+    obj = _Objective(
+        base,
+        name,
+        ctrl,
+        tuned_keys,
+        specs,
+        int(seed),
+        int(n_samples),
+        w,
+        backend,
+        chunk,
+        store,
+        budget,
+        progress,
+    )
+    u0 = np.log([start[k] for k in tuned_keys])
+    t0 = time.perf_counter()
+    try:
+        start_cost = obj(u0)
+        if method == "nelder-mead":
+            d = len(tuned_keys)
+            simplex = np.tile(u0, (d + 1, 1))
+            for i in range(d):
+                step = math.log(2.0)
+                simplex[i + 1, i] += step if u0[i] + step <= hi[i] else -step
+            optimize.minimize(
+                obj,
+                u0,
+                method="Nelder-Mead",
+                bounds=list(zip(lo, hi, strict=True)),
+                options={
+                    "maxfev": budget - 1,
+                    "initial_simplex": simplex,
+                    "xatol": 1e-3,
+                    "fatol": 1e-6,
+                },
+            )
+        else:
+            d = len(tuned_keys)
+            popsize = max(4, min(15, (budget - 1) // (2 * d) or 1))
+            maxiter = max(1, (budget - 1) // (popsize * d) - 1)
+            optimize.differential_evolution(
+                obj.vectorised,
+                list(zip(lo, hi, strict=True)),
+                popsize=popsize,
+                maxiter=maxiter,
+                seed=int(seed),
+                x0=u0,
+                polish=False,
+                vectorized=True,
+                updating="deferred",
+                tol=0.0,
+            )
+    finally:
+        obj.bar.close()
+    wall = time.perf_counter() - t0
+    evals = obj.evaluations
+    best = min(evals, key=lambda e: (e["cost"], e["index"]))
+    best_gains = {k: float(best[k]) for k in tuned_keys}
+    tuned = scenario_with_gains(base, name, ctrl, best_gains)
+    header = (
+        f"# tuned by `deltarobot tune` ({method}, {len(evals)} evaluations x {n_samples} "
+        f"samples): cost {best['cost']:.6g}, start {start_cost:.6g}\n"
+    )
+    (folder / "tuned.toml").write_text(header + "\n" + tuned.to_toml())
+    (folder / "gains.toml").write_text(
+        header + "\n" + tomli_w.dumps({"controller": tuned.to_dict()["controller"]})
+    )
+    figs: list[Path] = []
+    if figures:
+        from ..report.study_figures import tuning_history
+
+        figs = [
+            tuning_history(
+                [e["cost"] for e in evals], folder / "figures" / "tuning.png", start=start_cost
+            )
+        ]
+    result = TuneResult(
+        folder, tuned_keys, start, start_cost, best_gains, float(best["cost"]), evals, tuned, wall
+    )
+    (folder / "report.md").write_text(report_markdown(result, name, method, n_samples, figs))
+    return result
+
+
+def report_markdown(
+    result: TuneResult, name: str, method: str, n_samples: int, figures: Sequence[Path] = ()
+) -> str:
+    """The tuning run's ``report.md``."""
+    start = next(e for e in result.evaluations if e["index"] == 0)
+    best = min(result.evaluations, key=lambda e: (e["cost"], e["index"]))
+    rows = []
+    for label, e in (("start", start), ("best", best)):
+        rows.append(
+            f"| {label} | "
+            + " | ".join(f"{float(e[k]):.5g}" for k in result.keys)
+            + f" | {e['cost']:.5g} | {1e3 * e['rms_joint_error_rad']:.4g} | "
+            f"{e['chattering_Nm_per_s']:.4g} | {e['peak_torque_Nm']:.4g} | "
+            f"{100 * e['diverged']:.0f} % |"
+        )
+    out = [
+        f"# Tuning `{name}` on `{result.scenario.name}`",
+        "",
+        f"- method {method}, {len(result.evaluations)} evaluations of {n_samples} sample(s) "
+        f"in {result.wall_s:.1f} s",
+        f"- cost {result.start_cost:.5g} at the start, {result.best_cost:.5g} tuned",
+        "",
+        "| | " + " | ".join(result.keys) + " | cost | RMS [mrad] | chattering [N m/s] | "
+        "peak τ [N m] | diverged |",
+        "|---" * (len(result.keys) + 6) + "|",
+        *rows,
+        "",
+        "Rerun the tuned scenario with `deltarobot run tuned.toml`.",
+    ]
+    if figures:
+        out += ["", *(f"![{f.stem}](figures/{f.name})" for f in figures)]
+    return "\n".join(out) + "\n"

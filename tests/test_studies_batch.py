@@ -1,0 +1,96 @@
+"""The batch engine gives what ``simulate`` gives, run by run, for the sampled parameters."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from deltarobot.scenarios import load_scenario
+from deltarobot.sim import simulate
+from deltarobot.sim.simulator import disturbance_table, half_step_reference
+from deltarobot.studies import Job, StudyError, parse_vary, run_jobs, sample
+from deltarobot.studies.batch import batch_inputs
+from deltarobot.studies.runner import METRIC_COLUMNS, metric_values
+
+
+def _assert_same_metrics(batch, single):
+    a, b = metric_values(batch), metric_values(single)
+    for key in METRIC_COLUMNS:
+        assert a[key] == pytest.approx(b[key], rel=1e-9, abs=1e-12), key
+
+
+@pytest.mark.parametrize(
+    ("scenario", "vary"),
+    [
+        ("thesis-circle", ["mass_scale=0.2", "inertia_scale=0.2", "damping_scale=0.5",
+                           "payload=0:0.5", "disturbance_scale=0.5"]),
+        ("thesis-circle-digital", ["mass_scale=0.3", "noise_q=1e-4", "noise_dq=1e-3",
+                                   "disturbance_scale=0:2"]),
+    ],
+)  # fmt: skip
+def test_batch_equals_simulate_for_the_same_samples(scenario, vary):
+    base = dataclasses.replace(load_scenario(scenario), duration=2.5)
+    samples = [sample(base, parse_vary(vary), 11, i) for i in range(3)]
+    outcomes = run_jobs([Job(s.index, s.scenario) for s in samples])
+    assert [o.index for o in outcomes] == [0, 1, 2]
+    for s, o in zip(samples, outcomes, strict=True):
+        assert o.ok, o.reason
+        _assert_same_metrics(o.metrics, simulate(s.scenario).metrics)
+    # the samples really differ, so the runs are not all the same run
+    rms = [o.metrics.rms_joint_error_rad[0] for o in outcomes]
+    assert len(set(rms)) == 3
+
+
+def test_initial_error_and_phase_offsets_enter_the_loop_inputs():
+    base = dataclasses.replace(load_scenario("thesis-circle"), duration=2.5)
+    specs = parse_vary(["initial_error=0.01", "disturbance_phase=pi"])
+    samples = [sample(base, specs, 3, i) for i in range(2)]
+    jobs = [Job(s.index, s.scenario, s.initial_error, s.phase_offset) for s in samples]
+    bi = batch_inputs(jobs)
+    q0 = half_step_reference(base).q[0]
+    table = disturbance_table(base)
+    for i, s in enumerate(samples):
+        np.testing.assert_array_equal(bi.x0[i, :3], q0 + s.initial_error)
+        np.testing.assert_array_equal(bi.x0[i, 3:6], 0.0)
+        np.testing.assert_array_equal(bi.dist[i, :, :, 2], table[:, :, 2] + s.phase_offset)
+        np.testing.assert_array_equal(bi.dist[i, :, :, :2], table[:, :, :2])
+    # an initial error shows in the run: starting 0.02 rad off (> the 5e-3 rad tolerance),
+    # it cannot have converged at t = 0
+    nominal, off = run_jobs([Job(0, base), Job(1, base, np.array([0.02, -0.02, 0.02]))])
+    assert off.metrics.convergence_time_s >= base.dt
+    assert (
+        metric_values(off.metrics)["rms_torque_Nm_1"]
+        != metric_values(nominal.metrics)["rms_torque_Nm_1"]
+    )
+
+
+def test_disturbance_tables_of_different_size_are_padded():
+    base = dataclasses.replace(load_scenario("thesis-circle"), duration=2.5)
+    quiet = dataclasses.replace(base, disturbance=None)  # K = 1 table of zeros
+    a, b = run_jobs([Job(0, base), Job(1, quiet)])
+    _assert_same_metrics(a.metrics, simulate(base).metrics)
+    _assert_same_metrics(b.metrics, simulate(quiet).metrics)
+
+
+def test_a_diverging_run_is_reported_and_the_others_finish():
+    base = dataclasses.replace(
+        load_scenario("thesis-circle-digital"), duration=2.5, torque_limit=math.inf
+    )
+    bad = base.with_controller("anftsmc", k=5000.0)  # k dt >> 2 at 1 kHz sampling
+    good = base.with_controller("anftsmc")
+    out = run_jobs([Job(0, good), Job(1, bad), Job(2, good)])
+    assert [o.ok for o in out] == [True, False, True]
+    assert out[1].metrics is None and "diverged at t = " in out[1].reason
+    assert 0 <= out[1].stopped_at_s < base.duration
+    _assert_same_metrics(out[0].metrics, out[2].metrics)
+
+
+def test_runs_of_one_batch_must_share_the_shared_settings():
+    base = dataclasses.replace(load_scenario("thesis-circle"), duration=2.5)
+    with pytest.raises(StudyError, match=r"run 1: dt differs from run 0's"):
+        run_jobs([Job(0, base), Job(1, dataclasses.replace(base, dt=5e-4))])
+    with pytest.raises(StudyError, match=r"differs in kind"):
+        run_jobs([Job(0, base), Job(1, base.with_controller("csmc"))])
+    with pytest.raises(StudyError, match=r"shorter than the metrics' steady-state window"):
+        run_jobs([Job(0, dataclasses.replace(base, duration=1.0))])
