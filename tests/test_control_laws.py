@@ -120,7 +120,8 @@ def test_rnftsmc_reaching_law_on_exact_model():
         e1, e2 = q - ref.q, dq - ref.dq
         de2 = accel(terms, dq, tau) - ref.ddq
         rho = g.b0 + g.b1 * np.abs(q) + g.b2 * dq**2 + g.eta
-        expect = -g.beta * g.k2 * np.abs(e2) ** (g.beta - 1) * (g.k * s + rho * np.tanh(s / 2e-3))
+        eps = g.switching.parameter
+        expect = -g.beta * g.k2 * np.abs(e2) ** (g.beta - 1) * (g.k * s + rho * np.tanh(s / eps))
         np.testing.assert_allclose(nftsm_surface_rate(g, e1, e2, de2), expect, rtol=1e-9)
 
 

@@ -27,6 +27,9 @@ class PythonController:
     def state_derivative(self, *args):
         return self.inner.state_derivative(*args)
 
+    def sliding_variable(self, *args):
+        return self.inner.sliding_variable(*args)
+
 
 @pytest.fixture(scope="module")
 def short():
@@ -35,11 +38,60 @@ def short():
 
 @pytest.mark.parametrize("mode", [ControlMode.CONTINUOUS, ControlMode.SAMPLED])
 def test_generic_path_matches_compiled(short, mode):
-    sc = dataclasses.replace(short, mode=mode)
+    # a smooth boundary layer, so that rounding differences are not amplified by switching
+    smooth = short.with_controller("anftsmc", switching={"kind": "tanh", "parameter": 0.02})
+    sc = dataclasses.replace(smooth, mode=mode)
     fast = simulate(sc)
     slow = simulate(dataclasses.replace(sc, controller=PythonController(sc.controller)))
-    np.testing.assert_allclose(slow.q, fast.q, atol=1e-12)
-    np.testing.assert_allclose(slow.tau, fast.tau, atol=1e-9)
+    np.testing.assert_allclose(slow.q, fast.q, atol=1e-10)
+    np.testing.assert_allclose(slow.tau, fast.tau, atol=1e-7)
+    np.testing.assert_allclose(slow.s, fast.s, atol=1e-8)
+
+
+def test_generic_path_matches_compiled_with_every_loop_feature():
+    """Payload, model mismatch, frozen controller model, a 2-step control period and the
+    torque limit, on both paths (smooth switching, see above)."""
+    sc = dataclasses.replace(
+        load_scenario("thesis-circle-digital"),
+        duration=2.5,
+        control_period=2e-3,
+        controller_model=dr.scenarios.ControllerModel.LUMPED_FROZEN,
+        payload=dr.PayloadSquareWave(mass=0.3, period=0.8, duty=0.5),
+        mismatch=dr.ModelMismatch(mass_scale=1.15, inertia_scale=0.9),
+        torque_limit=6.0,
+    ).with_controller("anftsmc", switching={"kind": "tanh", "parameter": 0.02})
+    fast = simulate(sc)
+    slow = simulate(dataclasses.replace(sc, controller=PythonController(sc.controller)))
+    np.testing.assert_allclose(slow.q, fast.q, atol=1e-10)
+    np.testing.assert_allclose(slow.tau, fast.tau, atol=1e-7)
+    assert np.abs(fast.tau).max() == pytest.approx(6.0)  # the start transient saturates
+    # held over two steps: the logged torque changes only every other step
+    np.testing.assert_array_equal(fast.tau[1::2], fast.tau[0:-1:2])
+
+
+def test_generic_path_refuses_the_sensor_chain(short):
+    sc = dataclasses.replace(
+        short, mode=ControlMode.SAMPLED, sensor=dr.scenarios.Sensor(noise_q=1e-4)
+    )
+    with pytest.raises(ScenarioError, match="sensor"):
+        simulate(dataclasses.replace(sc, controller=PythonController(sc.controller)))
+
+
+def test_sensor_chain_seeded_quantised_and_delayed(short):
+    base = dataclasses.replace(short, mode=ControlMode.SAMPLED, duration=2.5)
+    clean = simulate(base).metrics.rms_joint_error_rad
+
+    def rms(**sensor):
+        sc = dataclasses.replace(base, sensor=dr.scenarios.Sensor(**sensor))
+        return simulate(sc)
+
+    a, b, c = rms(noise_q=2e-4, seed=1), rms(noise_q=2e-4, seed=1), rms(noise_q=2e-4, seed=2)
+    np.testing.assert_array_equal(a.q, b.q)  # the same seed, the same run
+    assert np.abs(a.q - c.q).max() > 0  # another seed, another noise realisation
+    coarse = rms(counts_per_rev=2**10).metrics.rms_joint_error_rad  # 6.1 mrad steps
+    assert max(coarse) > 2 * max(clean)
+    late = rms(delay=5e-3).metrics.rms_joint_error_rad
+    assert max(late) > 2 * max(clean)
 
 
 def test_lumped_plant_with_exact_model_and_computed_torque_tracks(short):

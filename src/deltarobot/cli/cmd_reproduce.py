@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from ..report.tables import metrics_rows, text_table
+from .cmd_run import steady_duration
 
 
 def _reproduce(args: argparse.Namespace) -> int:
@@ -31,5 +32,10 @@ def register(sub: Any) -> None:
         "beside the measured value.",
     )
     p.add_argument("--out", default="runs/reproduce", metavar="DIR", help="output folder")
-    p.add_argument("--duration", type=float, help="shorter runs for a quick look [s] (>= 2)")
+    p.add_argument(
+        "--duration",
+        type=steady_duration,
+        metavar="S",
+        help="shorter runs for a quick look [s] (at least 2)",
+    )
     p.set_defaults(func=_reproduce)

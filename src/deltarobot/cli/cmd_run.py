@@ -9,6 +9,8 @@ from pathlib import Path
 from typing import Any
 
 from .. import control, trajectories
+from ..errors import ScenarioError
+from ..metrics import T_STEADY
 from ..report.tables import metrics_rows, precision_claims, text_table
 from ..scenarios import PlantKind, Scenario, builtin_names, load_scenario
 from ..sim import simulate
@@ -24,7 +26,25 @@ def add_scenario_options(p: argparse.ArgumentParser) -> None:
     )
     p.add_argument("--trajectory", choices=trajectories.NAMES, help="replace the trajectory")
     p.add_argument("--plant", choices=[k.value for k in PlantKind], help="replace the plant model")
-    p.add_argument("--duration", type=float, metavar="S", help="simulated time [s]")
+    p.add_argument(
+        "--duration",
+        type=steady_duration,
+        metavar="S",
+        help=f"simulated time [s], at least {T_STEADY:g} (the metrics' window starts there)",
+    )
+
+
+def steady_duration(text: str) -> float:
+    """``--duration``: a number of seconds long enough for the steady-state metrics."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number of seconds: {text!r}") from None
+    if not value >= T_STEADY:
+        raise argparse.ArgumentTypeError(
+            f"{text} s is too short: the metrics are over t >= {T_STEADY:g} s, so run at least that"
+        )
+    return value
 
 
 def scenario_from_args(args: argparse.Namespace) -> Scenario:
@@ -35,7 +55,7 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
         changes["trajectory"] = trajectories.get(args.trajectory)
     if args.plant:
         changes["plant"] = PlantKind(args.plant)
-    if args.duration:
+    if args.duration is not None:
         changes["duration"] = args.duration
     return dataclasses.replace(sc, **changes) if changes else sc
 
@@ -86,9 +106,9 @@ def _compare(args: argparse.Namespace) -> int:
     base = scenario_from_args(args)
     names = [n.strip() for n in args.controllers.split(",") if n.strip()]
     unknown = [n for n in names if n not in control.NAMES]
-    if unknown:
-        raise SystemExit(
-            f"deltarobot compare: unknown controller(s) {unknown}; "
+    if unknown or not names:
+        raise ScenarioError(
+            f"--controllers: unknown {unknown or 'empty list'}; "
             f"choose from {', '.join(control.NAMES)}"
         )
     results = {}
@@ -109,14 +129,15 @@ def _compare(args: argparse.Namespace) -> int:
 
 
 def _scenarios(args: argparse.Namespace) -> int:
+    if args.show:
+        print(load_scenario(args.show).to_toml())
+        return 0
     for name in builtin_names():
         sc = load_scenario(name)
         print(
             f"{name:24s} {sc.controller_name:16s} {sc.plant.value:7s} {sc.mode.value:10s} "
             f"{sc.duration:g} s"
         )
-    if args.show:
-        print(load_scenario(args.show).to_toml())
     return 0
 
 

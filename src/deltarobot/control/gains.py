@@ -417,10 +417,12 @@ CSMC_THESIS = CSMCGains(
     switching=Switching.arctan(1.0),
 )
 
-#: Default CSMC, a starting point for tuning: K_pd = 5, K_s = 2, c = 100 (THESIS-NOTES)
-#: and Λ = 20 (joint RMS 4.2e-4 rad sampled at 1 kHz against 9.3e-4 with Λ = 4; see
-#: docs/controllers.md).
-CSMC_DEFAULT = CSMCGains(lam=20.0, k_pd=5.0, k_s=2.0, switching=Switching.arctan(100.0))
+#: Default CSMC, tuned by `deltarobot tune thesis-circle-digital --controller csmc`
+#: (differential evolution, 80 evaluations of 8 Monte Carlo samples: masses ±20 %,
+#: payload 0-0.5 kg, disturbance phases ±π; docs/controllers.md): Λ = 169, K_pd = 5.25,
+#: K_s = 0.885 with arctan(100 s). Tuned on the 1 kHz sampled loop, where a sharp CSMC
+#: chatters (the former Λ = 20, K_s = 2 start: 3,300 N m/s), it is smooth in both modes.
+CSMC_DEFAULT = CSMCGains(lam=170.0, k_pd=5.25, k_s=0.885, switching=Switching.arctan(100.0))
 
 #: §5.8 / appendix E gains (α = 2, β = 1.8, η = 1.3, k1 = 9, k2 = 1, k = 250,
 #: λ = 0.01, b̂(0) = 0) with tanh(·/ε); ε = 0.01 is our choice (the thesis gives none).
@@ -438,16 +440,19 @@ ANFTSMC_THESIS = ANFTSMCGains(
     switching=Switching.tanh(0.01),
 )
 
-#: Default ANFTSMC, a starting point for tuning (THESIS-NOTES prototype: k = 1000,
-#: η = 40, λ = 1, ε = 0.002 gave joint RMS ≈ 4.9e-4 rad with a continuous controller).
+#: Default ANFTSMC, tuned by `deltarobot tune thesis-circle-digital --controller
+#: anftsmc-thesis --gains k,eta,epsilon` from the published gains (same samples and
+#: budget as CSMC): k = 316, η = 38.7, ε = 9.96e-4, rounded; λ = 1. Tuned on the sampled
+#: loop: the gains tuned on the continuous one (k = 165, η = 84, ε = 7.6e-4, joint RMS
+#: 9e-5 rad) chatter at 11,000 N m/s when sampled at 1 kHz.
 ANFTSMC_DEFAULT = ANFTSMCGains(
-    k=1000.0, eta=40.0, lambda0=1.0, lambda1=1.0, lambda2=1.0, switching=Switching.tanh(0.002)
+    k=320.0, eta=40.0, lambda0=1.0, lambda1=1.0, lambda2=1.0, switching=Switching.tanh(1e-3)
 )
 
 #: RNFTSMC with the bounds commented out in appendix E (b0 = 9.5, b1 = 2.2, b2 = 2.8)
-#: and the default ANFTSMC's k and ε.
+#: and the default ANFTSMC's k, η and ε.
 RNFTSMC_DEFAULT = RNFTSMCGains(
-    k=1000.0, eta=1.3, b0=9.5, b1=2.2, b2=2.8, switching=Switching.tanh(0.002)
+    k=320.0, eta=40.0, b0=9.5, b1=2.2, b2=2.8, switching=Switching.tanh(1e-3)
 )
 
 #: PD with gravity compensation [N m/rad], [N m s/rad]: ω ≈ 36 rad/s, ζ ≈ 1 on ~0.08 kg m².

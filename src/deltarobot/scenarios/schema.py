@@ -65,6 +65,10 @@ class ControlMode(Enum):
     SAMPLED = "sampled"
 
 
+def _is_number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
 @dataclass(frozen=True)
 class Sensor:
     """Measurement chain of a sampled controller.
@@ -83,12 +87,12 @@ class Sensor:
     def __post_init__(self) -> None:
         for name in ("noise_q", "noise_dq", "delay"):
             value = getattr(self, name)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
+            if not (_is_number(value) and math.isfinite(value) and value >= 0):
                 raise ScenarioError(f"sensor.{name} must be a finite number >= 0, got {value!r}")
-        if not (isinstance(self.counts_per_rev, int) and self.counts_per_rev >= 0):
-            raise ScenarioError(
-                f"sensor.counts_per_rev must be an integer >= 0, got {self.counts_per_rev!r}"
-            )
+        for name in ("counts_per_rev", "seed"):
+            value = getattr(self, name)
+            if not (isinstance(value, int) and not isinstance(value, bool) and value >= 0):
+                raise ScenarioError(f"sensor.{name} must be an integer >= 0, got {value!r}")
 
     @property
     def active(self) -> bool:
@@ -129,10 +133,17 @@ class Scenario:
     def __post_init__(self) -> None:
         for key in ("duration", "dt", "control_period", "plant_timestep"):
             value = getattr(self, key)
-            if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+            if not (_is_number(value) and math.isfinite(value) and value > 0):
                 raise ScenarioError(f"{key} must be a finite number > 0 s, got {value!r}")
-        if not self.torque_limit > 0:
+        if not (_is_number(self.torque_limit) and self.torque_limit > 0):
             raise ScenarioError(f"torque_limit must be > 0 N m, got {self.torque_limit!r}")
+        # the actuator limit is the tighter of the robot's and the scenario's
+        object.__setattr__(self, "torque_limit", min(self.torque_limit, self.robot.torque_limit))
+        if self.plant is PlantKind.MUJOCO and self.sensor.active:
+            raise ScenarioError(
+                "the MuJoCo plant does not model the [sensor] chain yet; remove it or use "
+                "plant.model = 'rigid'"
+            )
         steps = self.duration / self.dt
         if abs(steps - round(steps)) > 1e-6 * max(1.0, steps):
             raise ScenarioError(
@@ -145,7 +156,7 @@ class Scenario:
                     f"controller.period {self.control_period} s must be a whole multiple of "
                     f"the step dt = {self.dt} s (e.g. {self.dt}, {2 * self.dt}, ...)"
                 )
-        elif self.sensor.active and self.plant is not PlantKind.MUJOCO:
+        elif self.sensor.active:
             raise ScenarioError(
                 "sensor noise, quantisation and delay act on a sampled controller: set "
                 "controller.mode = 'sampled' or remove the [sensor] settings"
@@ -271,6 +282,14 @@ def _float(value: Any) -> Any:
     return math.inf if value == "inf" else value
 
 
+def _get_number(table: dict[str, Any], key: str, default: float, where: str) -> float:
+    """``table[key]`` as a float; ``"inf"`` is infinity; other strings and bools are errors."""
+    value = _float(table.get(key, default))
+    if not _is_number(value):
+        raise ScenarioError(f"{where}.{key} must be a number, got {value!r}")
+    return float(value)
+
+
 def build_controller(name: str, gains: dict[str, Any] | None = None) -> CompiledController:
     """Built-in controller ``name`` with ``gains`` overriding fields of its gain set.
 
@@ -292,20 +311,29 @@ def build_controller(name: str, gains: dict[str, Any] | None = None) -> Compiled
             f"unknown gain(s) {sorted(unknown)} for controller {name!r}; allowed: {sorted(fields)}"
         )
     values = dict(gains)
-    if "switching" in values and isinstance(values["switching"], dict):
-        sw = values["switching"]
-        try:
-            values["switching"] = control.Switching(
-                control.SwitchingKind[str(sw.get("kind", "tanh")).upper()],
-                float(sw.get("parameter", 0.0)),
-            )
-        except (KeyError, ValueError) as exc:
-            raise ScenarioError(f"controller.gains.switching: {exc}") from None
+    for key in ("switching", "e2_switching"):
+        if isinstance(values.get(key), dict):
+            values[key] = _switching(values[key], f"controller.gains.{key}")
     try:
         new_gains = dataclasses.replace(ctrl.gains, **values)
         return type(ctrl)(new_gains, **_controller_options(ctrl))
     except (TypeError, ValueError) as exc:
         raise ScenarioError(f"controller.gains for {name!r}: {exc}") from None
+
+
+def _switching(table: dict[str, Any], key: str) -> control.Switching:
+    """A :class:`~deltarobot.control.Switching` from ``{kind = "tanh", parameter = ε}``."""
+    unknown = set(table) - {"kind", "parameter"}
+    if unknown:
+        raise ScenarioError(f"unknown key(s) {sorted(unknown)} in {key}; allowed: kind, parameter")
+    kinds = [k.name.lower() for k in control.SwitchingKind]
+    kind = str(table.get("kind", "")).lower()
+    if kind not in kinds:
+        raise ScenarioError(f"{key}.kind = {table.get('kind')!r}; choose one of {', '.join(kinds)}")
+    try:
+        return control.Switching(control.SwitchingKind[kind.upper()], table.get("parameter", 0.0))
+    except ValueError as exc:
+        raise ScenarioError(f"{key}: {exc}") from None
 
 
 def _controller_options(ctrl: CompiledController) -> dict[str, Any]:
@@ -363,7 +391,9 @@ def _from_dict(data: dict[str, Any]) -> Scenario:
     except ValueError as exc:
         raise ScenarioError(f"trajectory: {exc}") from None
     dist = _table(data, "disturbance", {"thesis_scale"})
-    scale = float(dist.get("thesis_scale", 1.0))
+    scale = _get_number(dist, "thesis_scale", 1.0, "disturbance")
+    if scale < 0:
+        raise ScenarioError(f"disturbance.thesis_scale must be >= 0 (0 for none), got {scale!r}")
     payload = _table(data, "payload", {"mass", "period", "duty", "phase"})
     mismatch = _table(data, "mismatch", {f.name for f in dataclasses.fields(ModelMismatch)})
     sensor = _table(data, "sensor", {f.name for f in dataclasses.fields(Sensor)})
@@ -373,16 +403,16 @@ def _from_dict(data: dict[str, Any]) -> Scenario:
         description=str(data.get("description", "")),
         robot=robot,
         plant=_enum(PlantKind, plant.get("model", "rigid"), "plant.model"),
-        plant_timestep=float(plant.get("timestep", 2.5e-4)),
+        plant_timestep=_get_number(plant, "timestep", 2.5e-4, "plant"),
         controller=build_controller(name, gains),
         controller_name=name,
         controller_model=_enum(ControllerModel, ctrl.get("model", "lumped"), "controller.model"),
         mode=_enum(ControlMode, ctrl.get("mode", "continuous"), "controller.mode"),
-        control_period=float(ctrl.get("period", 1e-3)),
+        control_period=_get_number(ctrl, "period", 1e-3, "controller"),
         trajectory=trajectory,
-        duration=float(sim.get("duration", 10.0)),
-        dt=float(sim.get("dt", 1e-3)),
-        torque_limit=float(_float(sim.get("torque_limit", math.inf))),
+        duration=_get_number(sim, "duration", 10.0, "simulation"),
+        dt=_get_number(sim, "dt", 1e-3, "simulation"),
+        torque_limit=_get_number(sim, "torque_limit", math.inf, "simulation"),
         disturbance=ThesisDisturbance(scale) if scale > 0 else None,
         payload=PayloadSquareWave(**payload) if payload else None,
         mismatch=ModelMismatch(**mismatch),

@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 from .._kinematics_kernels import N_WORK
 from ..control import ReferenceSample
 from ..dynamics._kernels import P_K_BB, P_MG_PLATFORM, model_terms
+from ..errors import ScenarioError
 from ..scenarios import ControlMode, Scenario
 from . import _compiled as C
 
@@ -71,6 +72,12 @@ def run_generic(scenario: Scenario, inputs: LoopInputs) -> tuple[FloatArray, ...
     from .simulator import diverged
 
     ctrl = scenario.controller
+    if scenario.sensor.active:
+        raise ScenarioError(
+            "the generic (Python-controller) path does not model the [sensor] chain; run a "
+            "built-in controller or remove the [sensor] settings"
+        )
+    sliding = getattr(ctrl, "sliding_variable", None)
     nz = int(ctrl.n_states)
     n = scenario.n_steps
     h = scenario.dt
@@ -79,6 +86,7 @@ def run_generic(scenario: Scenario, inputs: LoopInputs) -> tuple[FloatArray, ...
     model = _Model(inputs.geom, inputs.model_params)
     fixed = (inputs.fixed[0], inputs.fixed[1], inputs.fixed[2, 0])
     td = np.empty(3)
+    s_now = np.zeros(3)  # sliding variable of the last control evaluation at a step
     tlim = scenario.torque_limit
 
     def control(
@@ -94,6 +102,7 @@ def run_generic(scenario: Scenario, inputs: LoopInputs) -> tuple[FloatArray, ...
         sample = ReferenceSample(ref.q[i], ref.dq[i], ref.ddq[i])
         tau = np.clip(np.asarray(ctrl.output(t, q, dq, sample, z, terms), dtype=float), -tlim, tlim)
         zdot = np.asarray(ctrl.state_derivative(t, q, dq, sample, z, terms), dtype=float)
+        s_now[:] = q - ref.q[i] if sliding is None else sliding(t, q, dq, sample, z, terms)
         return tau, zdot
 
     def derivative(
@@ -133,7 +142,7 @@ def run_generic(scenario: Scenario, inputs: LoopInputs) -> tuple[FloatArray, ...
             k1, tau = derivative(t, x, 2 * k, held)
             out_tau[k] = tau
             out_p[k] = plant.p
-            out_s[k] = x[0:3] - ref.q[2 * k]
+            out_s[k] = s_now
             if k == n:
                 break
             k2, _ = derivative(t + h / 2, x + h / 2 * k1, 2 * k + 1, held)

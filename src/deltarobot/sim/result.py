@@ -96,10 +96,11 @@ class SimulationResult:
 
     def save(self, directory: str | Path) -> Path:
         """Write ``timeseries.csv``, ``metrics.json`` and ``robot.json`` into ``directory``."""
+        metrics = self.metrics.to_dict()  # first: a run too short for them writes nothing
         out = Path(directory)
         out.mkdir(parents=True, exist_ok=True)
         self.to_csv(out / "timeseries.csv")
-        write_json(out / "metrics.json", {**self.metrics.to_dict(), "info": self.info})
+        write_json(out / "metrics.json", {**metrics, "info": self.info})
         write_json(out / "robot.json", dataclasses.asdict(self.robot))
         return out
 

@@ -16,8 +16,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from .. import _kinematics_kernels as K
 from ..control import CompiledController
-from ..dynamics import LumpedModel
+from ..disturbances import SinusoidalDisturbance
+from ..dynamics import ConstantLumpedModel
 from ..dynamics.lumped import lumped_coefficients
 from ..dynamics.rigid import rigid_coefficients
 from ..errors import SimulationDivergedError
@@ -30,9 +32,9 @@ from .result import SimulationResult
 FloatArray = NDArray[np.float64]
 
 _STATUS_TEXT = {
-    1: "the forearms cannot close the loops (the platform left the workspace)",
-    2: "a direct singularity (the platform Jacobian cannot be inverted)",
-    4: "a degenerate pose",
+    K.UNREACHABLE: "the forearms cannot close the loops (the platform left the workspace)",
+    K.DIRECT_SINGULAR: "a direct singularity (the platform Jacobian cannot be inverted)",
+    K.DEGENERATE: "a degenerate pose",
     C.DIVERGED: "a non-finite or runaway state (|θ̇| > 1000 rad/s or NaN)",
 }
 
@@ -67,7 +69,8 @@ def disturbance_table(scenario: Scenario) -> FloatArray:
     """Sinusoidal disturbance as the kernel's (3, K, 3) table of amplitude, ω, phase."""
     if scenario.disturbance is None:
         return np.zeros((3, 1, 3))
-    sin = scenario.disturbance.as_sinusoidal()
+    dist = scenario.disturbance
+    sin = dist if isinstance(dist, SinusoidalDisturbance) else dist.as_sinusoidal()
     amp = sin.amplitude_array
     k = amp.shape[1]
     table = np.empty((3, k, 3))
@@ -112,8 +115,8 @@ def loop_inputs(scenario: Scenario, reference: JointReference | None = None) -> 
     fixed = np.zeros((3, 3, 3))
     frozen = scenario.controller_model is ControllerModel.LUMPED_FROZEN
     if frozen:
-        m0, c0, g0 = LumpedModel(robot).terms(ref.q[0])
-        fixed[0], fixed[1], fixed[2, 0] = m0, c0, g0
+        constant = ConstantLumpedModel(robot, ref.q[0])
+        fixed[0], fixed[1], fixed[2, 0] = constant.m0, constant.c0, constant.g0
     ctrl = scenario.controller
     z0 = np.asarray(ctrl.initial_state(), dtype=float)
     x0 = np.concatenate([ref.q[0], np.zeros(3), z0])  # at rest on the first point

@@ -33,9 +33,9 @@ from .sweep import Axis, SweepResult, parse_axis, run_sweep
 
 #: the gains swept per family when no --grid names that family
 DEFAULT_GRIDS: dict[str, tuple[str, ...]] = {
-    "CSMC": ("k_s=0.25:8:5:log", "epsilon=10:1000:4:log"),
-    "ANFTSMC": ("eta=10:160:5:log", "epsilon=2e-5:2e-2:4:log"),
-    "RNFTSMC": ("eta=10:160:5:log", "epsilon=2e-5:2e-2:4:log"),
+    "CSMC": ("lam=20:320:5:log", "k_s=0.25:8:4:log"),
+    "ANFTSMC": ("k=80:1280:5:log", "epsilon=2.5e-4:8e-3:4:log"),
+    "RNFTSMC": ("k=80:1280:5:log", "epsilon=2.5e-4:8e-3:4:log"),
     "PDGravity": ("kp=25:400:5:log", "kd=1.5:24:4:log"),
     "ComputedTorque": ("kp=225:3600:5:log", "kd=15:120:4:log"),
 }
