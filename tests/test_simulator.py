@@ -1,6 +1,7 @@
 """The simulator: compiled and generic paths agree; errors name what went wrong."""
 
 import dataclasses
+import tomllib
 
 import numpy as np
 import pytest
@@ -118,3 +119,31 @@ def test_divergence_raises_with_time_and_state(short):
 def test_sampled_period_must_be_whole_steps(short):
     with pytest.raises(ScenarioError, match="whole multiple"):
         dataclasses.replace(short, mode=ControlMode.SAMPLED, control_period=0.0015)
+
+
+def test_plant_friction_acts_in_both_paths(short):
+    """Joint friction the controller's model does not know: the same on both paths, and it
+    costs torque: with a PD controller (no robustness) it raises the tracking error."""
+    friction = dr.Friction(viscous=0.05, coulomb=0.3)
+    sc = dataclasses.replace(short, friction=friction).with_controller(
+        "anftsmc", switching={"kind": "tanh", "parameter": 0.02}
+    )
+    fast = simulate(sc)
+    slow = simulate(dataclasses.replace(sc, controller=PythonController(sc.controller)))
+    np.testing.assert_allclose(slow.q, fast.q, atol=1e-10)
+    pd = dataclasses.replace(short, duration=2.5, disturbance=None).with_controller("pd")
+    without = max(simulate(pd).metrics.rms_joint_error_rad)
+    with_friction = max(
+        simulate(dataclasses.replace(pd, friction=friction)).metrics.rms_joint_error_rad
+    )
+    assert with_friction > 1.5 * without
+
+
+def test_friction_table_in_a_scenario_file():
+    data = {"friction": {"viscous": 0.05, "coulomb": 0.3}, "simulation": {"duration": 2.5}}
+    sc = dr.scenarios.scenario_from_dict(data, "test")
+    assert sc.friction == dr.Friction(viscous=0.05, coulomb=0.3)
+    again = dr.scenarios.scenario_from_dict(tomllib.loads(sc.to_toml()), "round trip")
+    assert again.friction == sc.friction
+    with pytest.raises(ScenarioError, match="unknown key"):
+        dr.scenarios.scenario_from_dict({"friction": {"viscus": 1.0}}, "test")

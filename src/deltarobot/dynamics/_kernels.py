@@ -20,7 +20,9 @@ the platform and three rods' mass at the platform.
 
 :func:`forward_dynamics` and :func:`inverse_dynamics` add the joint friction
 (:func:`~deltarobot.dynamics.friction.friction_torque`) and solve for one state, for
-the simulation loop.
+compiled callers outside the simulator (the MuJoCo validation); the simulator's loop
+uses :func:`terms_from_kinematics` so that the plant and the controller's model share
+one kinematics pass, and adds the scenario's friction itself.
 """
 
 from __future__ import annotations

@@ -18,6 +18,8 @@ docs/scenarios.md and the built-in files for examples):
     [mismatch]     mass_scale, inertia_scale, damping_scale, payload [kg] (the plant
                    differs from the controller's nominal model by these)
     [sensor]       noise_q [rad], noise_dq [rad/s], counts_per_rev, delay [s], seed
+    [friction]     the plant's joint friction (deltarobot.dynamics.Friction fields), which
+                   the controller's model does not know
     [simulation]   duration [s], dt [s], torque_limit [N m]
 """
 
@@ -37,6 +39,7 @@ import tomli_w
 from .. import control, presets, trajectories
 from ..control import CompiledController, Controller
 from ..disturbances import ModelMismatch, PayloadSquareWave, ThesisDisturbance
+from ..dynamics.friction import Friction
 from ..errors import ScenarioError
 from ..robot import DeltaRobot
 from ..trajectories import Trajectory
@@ -125,6 +128,7 @@ class Scenario:
     payload: PayloadSquareWave | None = None
     mismatch: ModelMismatch = field(default_factory=ModelMismatch)
     sensor: Sensor = field(default_factory=Sensor)
+    friction: Friction | None = None
     torque_limit: float = math.inf
     plant_timestep: float = 2.5e-4
     description: str = ""
@@ -139,10 +143,10 @@ class Scenario:
             raise ScenarioError(f"torque_limit must be > 0 N m, got {self.torque_limit!r}")
         # the actuator limit is the tighter of the robot's and the scenario's
         object.__setattr__(self, "torque_limit", min(self.torque_limit, self.robot.torque_limit))
-        if self.plant is PlantKind.MUJOCO and self.sensor.active:
+        if self.plant is PlantKind.MUJOCO and (self.sensor.active or self.friction is not None):
             raise ScenarioError(
-                "the MuJoCo plant does not model the [sensor] chain yet; remove it or use "
-                "plant.model = 'rigid'"
+                "the MuJoCo plant does not model the [sensor] chain or [friction] yet; remove "
+                "them or use plant.model = 'rigid'"
             )
         steps = self.duration / self.dt
         if abs(steps - round(steps)) > 1e-6 * max(1.0, steps):
@@ -221,6 +225,8 @@ class Scenario:
         }
         if self.payload is not None:
             out["payload"] = dataclasses.asdict(self.payload)
+        if self.friction is not None:
+            out["friction"] = _plain(dataclasses.asdict(self.friction))
         return out
 
     def to_toml(self) -> str:
@@ -254,6 +260,7 @@ _TABLES = {
     "mismatch",
     "sensor",
     "simulation",
+    "friction",
 }
 
 
@@ -398,6 +405,7 @@ def _from_dict(data: dict[str, Any]) -> Scenario:
     mismatch = _table(data, "mismatch", {f.name for f in dataclasses.fields(ModelMismatch)})
     sensor = _table(data, "sensor", {f.name for f in dataclasses.fields(Sensor)})
     sim = _table(data, "simulation", {"duration", "dt", "torque_limit"})
+    friction = _table(data, "friction", {f.name for f in dataclasses.fields(Friction)})
     return Scenario(
         name=str(data.get("name", "custom")),
         description=str(data.get("description", "")),
@@ -417,6 +425,7 @@ def _from_dict(data: dict[str, Any]) -> Scenario:
         payload=PayloadSquareWave(**payload) if payload else None,
         mismatch=ModelMismatch(**mismatch),
         sensor=Sensor(**sensor),
+        friction=Friction(**friction) if friction else None,
     )
 
 

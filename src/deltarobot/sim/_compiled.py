@@ -35,6 +35,7 @@ from ..dynamics._kernels import (
     model_terms,
     terms_from_kinematics,
 )
+from ..dynamics.friction import N_FRICTION_PARAMS, friction_torque
 from ..kinematics import DIRECT_SINGULARITY_TOL
 
 CONTINUOUS = 0
@@ -46,7 +47,8 @@ SING_TOL = DIRECT_SINGULARITY_TOL
 # per-run scalar settings, a float vector so batches can vary them
 R_PAYLOAD_MASS, R_PAYLOAD_PERIOD, R_PAYLOAD_DUTY, R_PAYLOAD_PHASE = 0, 1, 2, 3
 R_NOISE_Q, R_NOISE_DQ, R_QUANTUM, R_DELAY, R_SEED = 4, 5, 6, 7, 8
-N_RUN = 9
+R_FRICTION = 9  # then N_FRICTION_PARAMS entries: the plant's joint friction (zeros: none)
+N_RUN = R_FRICTION + N_FRICTION_PARAMS
 
 
 @njit_kernel
@@ -236,6 +238,12 @@ def run_one(
     if noisy:
         # numba's legacy generator is per thread, so seeding per run is reproducible in prange
         np.random.seed(int(run[R_SEED]))  # noqa: NPY002
+    fric = run[R_FRICTION : R_FRICTION + N_FRICTION_PARAMS]
+    has_friction = False
+    for i in range(N_FRICTION_PARAMS):
+        if fric[i] != 0.0:
+            has_friction = True
+    fr = np.zeros(3)
     kbuf = np.zeros((4, n))
     stage_dt = (0.0, 0.5 * h, 0.5 * h, h)
     stage_ref = (0, 1, 1, 2)
@@ -375,6 +383,10 @@ def run_one(
             pp[P_MG_PLATFORM] += extra
             terms_from_kinematics(pp, rf, q, dq, u, w, jac, jdot, m, c, g)
             disturbance(dist, ts, td)
+            if has_friction:
+                friction_torque(fric, q, dq, fr)
+                for i in range(3):
+                    td[i] -= fr[i]
             for i in range(3):
                 rhs[i] = (
                     tau_stage[i]

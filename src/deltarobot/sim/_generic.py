@@ -16,6 +16,7 @@ from numpy.typing import NDArray
 from .._kinematics_kernels import N_WORK
 from ..control import ReferenceSample
 from ..dynamics._kernels import P_K_BB, P_MG_PLATFORM, model_terms
+from ..dynamics.friction import friction_torque
 from ..errors import ScenarioError
 from ..scenarios import ControlMode, Scenario
 from . import _compiled as C
@@ -86,6 +87,8 @@ def run_generic(scenario: Scenario, inputs: LoopInputs) -> tuple[FloatArray, ...
     model = _Model(inputs.geom, inputs.model_params)
     fixed = (inputs.fixed[0], inputs.fixed[1], inputs.fixed[2, 0])
     td = np.empty(3)
+    fr = np.empty(3)
+    fric = inputs.run[C.R_FRICTION :]
     s_now = np.zeros(3)  # sliding variable of the last control evaluation at a step
     tlim = scenario.torque_limit
 
@@ -120,7 +123,8 @@ def run_generic(scenario: Scenario, inputs: LoopInputs) -> tuple[FloatArray, ...
         if st:
             raise _Stop(st)
         C.disturbance(inputs.dist, t, td)
-        ddq = np.linalg.solve(m, tau + td - c @ dq - g)
+        friction_torque(fric, q, dq, fr)
+        ddq = np.linalg.solve(m, tau + td - fr - c @ dq - g)
         return np.concatenate([dq, ddq, zdot]), tau
 
     out_x = np.zeros((n + 1, 6 + nz))

@@ -20,6 +20,7 @@ from .. import _kinematics_kernels as K
 from ..control import CompiledController
 from ..disturbances import SinusoidalDisturbance
 from ..dynamics import ConstantLumpedModel
+from ..dynamics.friction import N_FRICTION_PARAMS
 from ..dynamics.lumped import lumped_coefficients
 from ..dynamics.rigid import rigid_coefficients
 from ..errors import SimulationDivergedError
@@ -94,6 +95,8 @@ def run_settings(scenario: Scenario) -> FloatArray:
     run[C.R_QUANTUM] = 2.0 * math.pi / sensor.counts_per_rev if sensor.counts_per_rev else 0.0
     run[C.R_DELAY] = round(sensor.delay / scenario.control_period) if sensor.delay else 0
     run[C.R_SEED] = sensor.seed
+    if scenario.friction is not None:
+        run[C.R_FRICTION : C.R_FRICTION + N_FRICTION_PARAMS] = scenario.friction.params()
     return run
 
 
