@@ -110,3 +110,15 @@ def test_sample_ranges_and_scenario(base):
     cols = parameter_columns(base, specs)
     assert list(d.values) == cols
     assert "disturbance_phase_j3_f2" in cols and "initial_error_3" in cols
+
+
+def test_coulomb_friction_key_reaches_the_plant():
+    from deltarobot.scenarios import load_scenario
+    from deltarobot.studies.sampling import parse_vary, sample
+
+    base = load_scenario("thesis-circle")
+    (spec,) = parse_vary(["coulomb_friction=0.4"])
+    drawn = [sample(base, [spec], 3, i) for i in range(20)]
+    values = [d.values["coulomb_friction"] for d in drawn]
+    assert all(0.0 <= v <= 0.4 for v in values) and len(set(values)) == 20
+    assert all(d.scenario.friction.coulomb == d.values["coulomb_friction"] for d in drawn)

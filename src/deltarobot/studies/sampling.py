@@ -15,8 +15,7 @@ key                    unit     ``X`` means
 ``mass_scale``         factor   plant masses × U(m(1 - X), m(1 + X)), m the nominal
                                 factor of the scenario's ``[mismatch]`` (X < 1)
 ``inertia_scale``      factor   the same on the motor inertia (X < 1)
-``damping_scale``      factor   the same on the joint viscous damping, the only
-                                friction the compiled loop has (X <= 1)
+``damping_scale``      factor   the same on the joint viscous damping (X <= 1)
 ``payload``            kg       extra platform mass U(0, X) that the controller does
                                 not know (``[mismatch] payload``)
 ``disturbance_scale``  factor   §5.8 disturbance amplitude × U(d(1 - X), d(1 + X)),
@@ -28,6 +27,8 @@ key                    unit     ``X`` means
 ``noise_q``            rad      sensor noise std X on the angles, a fresh noise
                                 realisation per run (sampled controllers only)
 ``noise_dq``           rad/s    the same on the rates
+``coulomb_friction``   N m      the plant's Coulomb friction U(0, X) at every joint,
+                                unknown to the controller (``[friction] coulomb``)
 =====================  =======  ====================================================
 
 Reproducibility: run ``i`` of a study with seed ``S`` draws each key from its own
@@ -52,6 +53,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..disturbances import ThesisDisturbance
+from ..dynamics.friction import Friction
 from ..scenarios import ControlMode, Scenario
 from ..sim.simulator import disturbance_table
 from .errors import StudyError
@@ -95,6 +97,7 @@ KEYS: dict[str, VaryKey] = {
         VaryKey("initial_error", 6, "rad", Form.NORMAL, "any"),
         VaryKey("noise_q", 7, "rad", Form.FIXED, "nonnegative"),
         VaryKey("noise_dq", 8, "rad/s", Form.FIXED, "nonnegative"),
+        VaryKey("coulomb_friction", 9, "N m", Form.ZERO_TO, "nonnegative"),
     )
 }
 _SENSOR_STREAM = 100  # stream of the per-run sensor-noise seed
@@ -353,6 +356,7 @@ def sample(base: Scenario, specs: Sequence[VarySpec], study_seed: int, index: in
     mismatch = base.mismatch
     disturbance = base.disturbance
     sensor = base.sensor
+    friction = base.friction
     initial_error = None
     phase_offset = None
     for spec in specs:
@@ -381,6 +385,11 @@ def sample(base: Scenario, specs: Sequence[VarySpec], study_seed: int, index: in
             initial_error = np.asarray(_draw(spec, 0.0, rng, 3), dtype=float)
             for j in range(3):
                 values[f"initial_error_{j + 1}"] = float(initial_error[j])
+        elif key == "coulomb_friction":
+            base_friction = base.friction or Friction()
+            v = float(_draw(spec, base_friction.coulomb, rng, None))
+            friction = dataclasses.replace(base_friction, coulomb=v)
+            values[key] = v
         else:  # noise_q, noise_dq
             v = float(_draw(spec, getattr(sensor, key), rng, None))
             sensor = dataclasses.replace(sensor, **{key: v})  # type: ignore[arg-type]
@@ -395,6 +404,7 @@ def sample(base: Scenario, specs: Sequence[VarySpec], study_seed: int, index: in
         mismatch=mismatch,
         disturbance=disturbance,
         sensor=sensor,
+        friction=friction,
     )
     return Sample(index, seed, values, scenario, initial_error, phase_offset)
 
