@@ -2,10 +2,12 @@
 
 import dataclasses
 import math
+import tomllib
 
 import numpy as np
 import pytest
 
+import deltarobot as dr
 from deltarobot.scenarios import load_scenario
 from deltarobot.sim import simulate
 from deltarobot.sim.simulator import disturbance_table, half_step_reference
@@ -46,23 +48,28 @@ def test_initial_error_and_phase_offsets_enter_the_loop_inputs():
     base = dataclasses.replace(load_scenario("thesis-circle"), duration=2.5)
     specs = parse_vary(["initial_error=0.01", "disturbance_phase=pi"])
     samples = [sample(base, specs, 3, i) for i in range(2)]
-    jobs = [Job(s.index, s.scenario, s.initial_error, s.phase_offset) for s in samples]
+    jobs = [Job(s.index, s.scenario) for s in samples]
     bi = batch_inputs(jobs)
     q0 = half_step_reference(base).q[0]
     table = disturbance_table(base)
     for i, s in enumerate(samples):
-        np.testing.assert_array_equal(bi.x0[i, :3], q0 + s.initial_error)
+        np.testing.assert_array_equal(bi.x0[i, :3], q0 + np.array(s.scenario.initial_error))
         np.testing.assert_array_equal(bi.x0[i, 3:6], 0.0)
-        np.testing.assert_array_equal(bi.dist[i, :, :, 2], table[:, :, 2] + s.phase_offset)
+        offset = np.array(s.scenario.disturbance_phase)
+        np.testing.assert_array_equal(bi.dist[i, :, :, 2], table[:, :, 2] + offset)
         np.testing.assert_array_equal(bi.dist[i, :, :, :2], table[:, :, :2])
     # an initial error shows in the run: starting 0.02 rad off (> the 5e-3 rad tolerance),
     # it cannot have converged at t = 0
-    nominal, off = run_jobs([Job(0, base), Job(1, base, np.array([0.02, -0.02, 0.02]))])
+    off_path = dataclasses.replace(base, initial_error=(0.02, -0.02, 0.02))
+    nominal, off = run_jobs([Job(0, base), Job(1, off_path)])
     assert off.metrics.convergence_time_s >= base.dt
     assert (
         metric_values(off.metrics)["rms_torque_Nm_1"]
         != metric_values(nominal.metrics)["rms_torque_Nm_1"]
     )
+    # and the sampled scenario, saved and reloaded, is the same run
+    saved = dr.scenarios.scenario_from_dict(tomllib.loads(samples[1].scenario.to_toml()), "file")
+    _assert_same_metrics(simulate(saved).metrics, run_jobs([jobs[1]])[0].metrics)
 
 
 def test_disturbance_tables_of_different_size_are_padded():

@@ -101,9 +101,9 @@ def test_sample_ranges_and_scenario(base):
     assert 0 <= pay.min() and pay.max() <= 0.5
     scale = np.array([d.scenario.disturbance.scale for d in draws])
     assert 0.5 <= scale.min() and scale.max() <= 1.5
-    phase = np.concatenate([d.phase_offset.ravel() for d in draws])
+    phase = np.concatenate([np.ravel(d.scenario.disturbance_phase) for d in draws])
     assert -math.pi <= phase.min() and phase.max() <= math.pi
-    err = np.concatenate([d.initial_error for d in draws])
+    err = np.concatenate([d.scenario.initial_error for d in draws])
     assert 0.008 < err.std() < 0.012  # N(0, 0.01²)
     d = draws[0]
     assert d.scenario.mismatch.mass_scale == d.values["mass_scale"]

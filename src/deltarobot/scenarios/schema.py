@@ -13,14 +13,16 @@ docs/scenarios.md and the built-in files for examples):
                    "lumped-frozen" | "rigid"; mode = "continuous" | "sampled";
                    period [s]; [controller.gains] overrides fields of the gain set
     [trajectory]   name = one of deltarobot.trajectories.NAMES; other keys are its fields
-    [disturbance]  thesis_scale (factor on §5.8's τ_d, 0 for none)
+    [disturbance]  thesis_scale (factor on §5.8's τ_d, 0 for none); phase_offset, 3 rows
+                   of one offset per sinusoid [rad] added to its phase
     [payload]      mass [kg], period [s], duty, phase
     [mismatch]     mass_scale, inertia_scale, damping_scale, payload [kg] (the plant
                    differs from the controller's nominal model by these)
     [sensor]       noise_q [rad], noise_dq [rad/s], counts_per_rev, delay [s], seed
     [friction]     the plant's joint friction (deltarobot.dynamics.Friction fields), which
                    the controller's model does not know
-    [simulation]   duration [s], dt [s], torque_limit [N m]
+    [simulation]   duration [s], dt [s], torque_limit [N m], initial_error (3 joint
+                   errors [rad]: the robot starts at rest that far off the path)
 """
 
 from __future__ import annotations
@@ -129,6 +131,8 @@ class Scenario:
     mismatch: ModelMismatch = field(default_factory=ModelMismatch)
     sensor: Sensor = field(default_factory=Sensor)
     friction: Friction | None = None
+    initial_error: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    disturbance_phase: tuple[tuple[float, ...], ...] | None = None
     torque_limit: float = math.inf
     plant_timestep: float = 2.5e-4
     description: str = ""
@@ -139,6 +143,21 @@ class Scenario:
             value = getattr(self, key)
             if not (_is_number(value) and math.isfinite(value) and value > 0):
                 raise ScenarioError(f"{key} must be a finite number > 0 s, got {value!r}")
+        err = tuple(self.initial_error)
+        if len(err) != 3 or not all(_is_number(v) and math.isfinite(v) for v in err):
+            raise ScenarioError(
+                f"simulation.initial_error must be 3 finite joint errors [rad], got {err!r}"
+            )
+        object.__setattr__(self, "initial_error", tuple(float(v) for v in err))
+        if self.disturbance_phase is not None:
+            rows = tuple(tuple(float(v) for v in row) for row in self.disturbance_phase)
+            k = len(rows[0]) if rows else 0
+            if len(rows) != 3 or k == 0 or any(len(r) != k for r in rows):
+                raise ScenarioError(
+                    "disturbance.phase_offset must be 3 rows (joints) of one offset per "
+                    f"sinusoid [rad], got {self.disturbance_phase!r}"
+                )
+            object.__setattr__(self, "disturbance_phase", rows)
         if not (_is_number(self.torque_limit) and self.torque_limit > 0):
             raise ScenarioError(f"torque_limit must be > 0 N m, got {self.torque_limit!r}")
         # the actuator limit is the tighter of the robot's and the scenario's
@@ -214,10 +233,18 @@ class Scenario:
                 "name": trajectories.name_of(self.trajectory),
                 **_plain(dataclasses.asdict(self.trajectory)),  # type: ignore[call-overload]
             },
-            "disturbance": {"thesis_scale": self.disturbance.scale if self.disturbance else 0.0},
+            "disturbance": {
+                "thesis_scale": self.disturbance.scale if self.disturbance else 0.0,
+                **(
+                    {"phase_offset": [list(r) for r in self.disturbance_phase]}
+                    if self.disturbance_phase
+                    else {}
+                ),
+            },
             "mismatch": dataclasses.asdict(self.mismatch),
             "sensor": dataclasses.asdict(self.sensor),
             "simulation": {
+                **({"initial_error": list(self.initial_error)} if any(self.initial_error) else {}),
                 "duration": self.duration,
                 "dt": self.dt,
                 "torque_limit": "inf" if math.isinf(self.torque_limit) else self.torque_limit,
@@ -287,6 +314,23 @@ def _enum(cls: type[Enum], value: Any, key: str) -> Any:
 
 def _float(value: Any) -> Any:
     return math.inf if value == "inf" else value
+
+
+def _vector(value: Any, key: str) -> tuple[float, float, float]:
+    if not (isinstance(value, list | tuple) and len(value) == 3 and all(map(_is_number, value))):
+        raise ScenarioError(f"{key} must be a list of 3 numbers [rad], got {value!r}")
+    return (float(value[0]), float(value[1]), float(value[2]))
+
+
+def _rows(value: Any, key: str) -> tuple[tuple[float, ...], ...] | None:
+    if value is None:
+        return None
+    if not (
+        isinstance(value, list)
+        and all(isinstance(r, list) and all(map(_is_number, r)) for r in value)
+    ):
+        raise ScenarioError(f"{key} must be a list of 3 lists of numbers [rad], got {value!r}")
+    return tuple(tuple(float(v) for v in r) for r in value)
 
 
 def _get_number(table: dict[str, Any], key: str, default: float, where: str) -> float:
@@ -397,14 +441,14 @@ def _from_dict(data: dict[str, Any]) -> Scenario:
         trajectory = trajectories.get(traj_name, **traj)
     except ValueError as exc:
         raise ScenarioError(f"trajectory: {exc}") from None
-    dist = _table(data, "disturbance", {"thesis_scale"})
+    dist = _table(data, "disturbance", {"thesis_scale", "phase_offset"})
     scale = _get_number(dist, "thesis_scale", 1.0, "disturbance")
     if scale < 0:
         raise ScenarioError(f"disturbance.thesis_scale must be >= 0 (0 for none), got {scale!r}")
     payload = _table(data, "payload", {"mass", "period", "duty", "phase"})
     mismatch = _table(data, "mismatch", {f.name for f in dataclasses.fields(ModelMismatch)})
     sensor = _table(data, "sensor", {f.name for f in dataclasses.fields(Sensor)})
-    sim = _table(data, "simulation", {"duration", "dt", "torque_limit"})
+    sim = _table(data, "simulation", {"duration", "dt", "torque_limit", "initial_error"})
     friction = _table(data, "friction", {f.name for f in dataclasses.fields(Friction)})
     return Scenario(
         name=str(data.get("name", "custom")),
@@ -426,6 +470,10 @@ def _from_dict(data: dict[str, Any]) -> Scenario:
         mismatch=ModelMismatch(**mismatch),
         sensor=Sensor(**sensor),
         friction=Friction(**friction) if friction else None,
+        initial_error=_vector(
+            sim.get("initial_error", (0.0, 0.0, 0.0)), "simulation.initial_error"
+        ),
+        disturbance_phase=_rows(dist.get("phase_offset"), "disturbance.phase_offset"),
     )
 
 

@@ -23,7 +23,7 @@ from ..dynamics import ConstantLumpedModel
 from ..dynamics.friction import N_FRICTION_PARAMS
 from ..dynamics.lumped import lumped_coefficients
 from ..dynamics.rigid import rigid_coefficients
-from ..errors import SimulationDivergedError
+from ..errors import ScenarioError, SimulationDivergedError
 from ..references import JointReference, joint_reference
 from ..robot import DeltaRobot
 from ..scenarios import ControllerModel, ControlMode, PlantKind, Scenario
@@ -78,6 +78,14 @@ def disturbance_table(scenario: Scenario) -> FloatArray:
     table[:, :, 0] = amp
     table[:, :, 1] = 2.0 * math.pi * sin.frequency_array[None, :]
     table[:, :, 2] = sin.phase_array
+    if scenario.disturbance_phase is not None:
+        offset = np.asarray(scenario.disturbance_phase, dtype=float)
+        if offset.shape != (3, k):
+            raise ScenarioError(
+                f"disturbance.phase_offset has shape {offset.shape}; the disturbance has "
+                f"{k} sinusoid(s) per joint, so it must be (3, {k})"
+            )
+        table[:, :, 2] += offset
     return table
 
 
@@ -122,7 +130,8 @@ def loop_inputs(scenario: Scenario, reference: JointReference | None = None) -> 
         fixed[0], fixed[1], fixed[2, 0] = constant.m0, constant.c0, constant.g0
     ctrl = scenario.controller
     z0 = np.asarray(ctrl.initial_state(), dtype=float)
-    x0 = np.concatenate([ref.q[0], np.zeros(3), z0])  # at rest on the first point
+    # at rest on the first point, or off it by the scenario's initial error
+    x0 = np.concatenate([ref.q[0] + np.asarray(scenario.initial_error), np.zeros(3), z0])
     return LoopInputs(
         robot.geometry(),
         plant_params,

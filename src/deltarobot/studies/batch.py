@@ -50,17 +50,12 @@ class Job:
     index : int
         The run's number in its study.
     scenario : Scenario
-        Everything a scenario holds (plant, controller and gains, disturbance, sensor).
-    initial_error : ndarray, shape (3,), optional
-        Added to the initial joint angles [rad] (the robot starts at rest off the path).
-    phase_offset : ndarray, shape (3, K), optional
-        Added to the phase of each disturbance sinusoid [rad].
+        Everything the run needs (plant, controller and gains, disturbance and its phase
+        offsets, initial error, sensor).
     """
 
     index: int
     scenario: Scenario
-    initial_error: FloatArray | None = None
-    phase_offset: FloatArray | None = None
 
 
 @dataclass(frozen=True)
@@ -198,7 +193,7 @@ def batch_inputs(jobs: Sequence[Job]) -> BatchInputs:
     Raises
     ------
     StudyError
-        No jobs, jobs that cannot share one batch, or a phase offset of the wrong shape.
+        No jobs, or jobs that cannot share one batch.
     UnreachableError
         The trajectory leaves the workspace.
     """
@@ -213,18 +208,8 @@ def batch_inputs(jobs: Sequence[Job]) -> BatchInputs:
     k_max = max(li.dist.shape[1] for li in inputs)
     dist = np.zeros((b, 3, k_max, 3))
     x0 = np.stack([li.x0 for li in inputs])
-    for i, (job, li) in enumerate(zip(jobs, inputs, strict=True)):
-        k = li.dist.shape[1]
-        dist[i, :, :k, :] = li.dist
-        if job.phase_offset is not None:
-            offset = np.asarray(job.phase_offset, dtype=float)
-            if offset.shape != (3, k):
-                raise StudyError(
-                    f"run {job.index}: phase_offset must have shape (3, {k}), got {offset.shape}"
-                )
-            dist[i, :, :k, 2] += offset
-        if job.initial_error is not None:
-            x0[i, 0:3] += np.asarray(job.initial_error, dtype=float).reshape(3)
+    for i, li in enumerate(inputs):
+        dist[i, :, : li.dist.shape[1], :] = li.dist
     li0 = inputs[0]
     return BatchInputs(
         first,

@@ -184,12 +184,6 @@ def save_scenarios(
                 lines.append(f"# {col} = {float(row[col]):.6g}")
         for key, value in prep.params.items():
             lines.append(f"# {key} = {value!r}")
-        if job.initial_error is not None or job.phase_offset is not None:
-            lines.append(
-                "# NOTE: this run also had an initial joint error and/or disturbance phase "
-                "offsets (above), which a scenario file cannot hold yet; `deltarobot run` of "
-                "this file starts on the path with the nominal phases."
-            )
         path = folder / f"run-{index}.toml"
         path.write_text("\n".join(lines) + "\n\n" + job.scenario.to_toml())
         paths.append(path)

@@ -143,9 +143,7 @@ class MonteCarloPlan:
 
     def prepare(self, index: int) -> Prepared:
         s = sample(self.base, self.specs, self.seed, index)
-        return Prepared(
-            index, s.seed, s.values, Job(index, s.scenario, s.initial_error, s.phase_offset)
-        )
+        return Prepared(index, s.seed, s.values, Job(index, s.scenario))
 
 
 @dataclass(frozen=True)
@@ -223,7 +221,7 @@ class GainPlan:
         except (ValueError, DeltaRobotError) as exc:
             return Prepared(index, s.seed, params, None, f"invalid gains: {exc}")
         sc = dataclasses.replace(sc, name=f"{self.base.name}-p{p}-s{j}")
-        return Prepared(index, s.seed, params, Job(index, sc, s.initial_error, s.phase_offset))
+        return Prepared(index, s.seed, params, Job(index, sc))
 
 
 def _row(prep: Prepared, outcome: Outcome | None) -> dict[str, Any]:

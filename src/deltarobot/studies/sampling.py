@@ -250,18 +250,15 @@ def _stream(study_seed: int, index: int, stream: int) -> np.random.Generator:
 class Sample:
     """One run's sampled parameters and the scenario they make.
 
-    ``values`` are the results' parameter columns; ``scenario`` carries everything a
-    scenario can hold (masses, payload, disturbance amplitude, sensor noise and its
-    seed); ``initial_error`` (3,) [rad] and ``phase_offset`` (3, K) [rad] are the two
-    that it cannot, applied to the loop's inputs by the batch engine.
+    ``values`` are the results' parameter columns; ``scenario`` carries all of them
+    (masses, payload, friction, disturbance amplitude and phase offsets, initial error,
+    sensor noise and its seed), so a run's scenario file reproduces it.
     """
 
     index: int
     seed: int
     values: dict[str, float]
     scenario: Scenario
-    initial_error: FloatArray | None = None
-    phase_offset: FloatArray | None = None
 
 
 def n_disturbance_terms(base: Scenario) -> int:
@@ -398,6 +395,16 @@ def sample(base: Scenario, specs: Sequence[VarySpec], study_seed: int, index: in
         sensor_seed = int(_stream(int(study_seed), int(index), _SENSOR_STREAM).integers(2**31))
         sensor = dataclasses.replace(sensor, seed=sensor_seed)
         values["sensor_seed"] = sensor_seed
+    error = base.initial_error
+    if initial_error is not None:
+        error = (
+            error[0] + float(initial_error[0]),
+            error[1] + float(initial_error[1]),
+            error[2] + float(initial_error[2]),
+        )
+    phase = base.disturbance_phase
+    if phase_offset is not None:
+        phase = tuple(tuple(float(v) for v in row) for row in phase_offset)
     scenario = dataclasses.replace(
         base,
         name=f"{base.name}-run{index}",
@@ -405,8 +412,10 @@ def sample(base: Scenario, specs: Sequence[VarySpec], study_seed: int, index: in
         disturbance=disturbance,
         sensor=sensor,
         friction=friction,
+        initial_error=error,
+        disturbance_phase=phase,
     )
-    return Sample(index, seed, values, scenario, initial_error, phase_offset)
+    return Sample(index, seed, values, scenario)
 
 
 def describe(specs: Sequence[VarySpec]) -> list[dict[str, Any]]:
