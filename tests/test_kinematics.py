@@ -698,9 +698,11 @@ def test_cli_unreachable_exits_2_with_the_message(capsys):
     assert rc == 2 and "cannot close the loops" in err
 
 
-def test_cli_notes_another_assembly_mode(capsys):
-    rc, out, _ = run_cli(capsys, "ik", "0", "0", "0.3")
-    assert rc == 0 and "another assembly mode" in out and "outside the joint limits" in out
+def test_point_above_the_base_is_refused(capsys):
+    rc, _, err = run_cli(capsys, "ik", "0", "0", "0.3")
+    assert rc == 2 and "not below the base plane" in err
+    with pytest.raises(dr.UnreachableError, match=r"index \(1,\).*z >= 0"):
+        dr.inverse_kinematics(dr.presets.thesis(), [[0.0, 0.0, -0.7], [0.0, 0.0, 0.3]])
 
 
 def test_cli_rejects_bad_numbers(capsys):

@@ -109,9 +109,9 @@ def test_condition_map_shapes_and_validation():
 
 def test_points_beyond_joint_limits_or_above_the_base_are_not_reachable():
     robot = dr.presets.thesis()
-    above = np.array([0.0, 0.0, 0.3])  # IK closes the loops, in another assembly mode
-    theta = dr.inverse_kinematics(robot, above)
-    assert not np.allclose(dr.forward_kinematics(robot, theta), above)
+    above = np.array([0.0, 0.0, 0.3])  # the loops close only in another assembly mode
+    with pytest.raises(dr.UnreachableError, match="not below the base plane"):
+        dr.inverse_kinematics(robot, above)
     narrow = robot.replace(theta_min=-0.2, theta_max=0.2)
     home_theta = dr.inverse_kinematics(robot, robot.home_position())
     assert np.all(np.abs(home_theta) > 0.2)
@@ -119,7 +119,6 @@ def test_points_beyond_joint_limits_or_above_the_base_are_not_reachable():
     assert reach.tolist() == [False, True]
     # with the joint limits opened up, the point is still excluded: wrong assembly mode
     wide = robot.replace(theta_min=-math.pi, theta_max=math.pi)
-    assert np.all((theta > wide.theta_min) & (theta < wide.theta_max))
     assert condition_map(wide, [above, robot.home_position()])[0].tolist() == [False, True]
     assert not condition_map(narrow, robot.home_position())[0]
 

@@ -52,6 +52,11 @@ def _where(flat_index: int, lead: tuple[int, ...]) -> tuple[int, ...]:
     return tuple(int(v) for v in np.unravel_index(int(flat_index), lead))
 
 
+def _at(flat_index: int, lead: tuple[int, ...]) -> str:
+    """``"index (i, j) "`` for a batch, nothing for a single point."""
+    return f"index {_where(flat_index, lead)} " if lead else ""
+
+
 def _indices(mask: NDArray[np.bool_], limit: int = 5) -> str:
     idx = np.argwhere(mask)
     shown = ", ".join(
@@ -83,18 +88,25 @@ def inverse_kinematics(robot: DeltaRobot, p: ArrayLike) -> FloatArray:
     ValueError
         ``p`` has the wrong shape or is not finite.
     UnreachableError
-        Some point is outside the workspace; the message names the indices, the
-        points and the first leg that cannot reach each.
+        Some point is outside the workspace (or not below the base plane, z >= 0); the
+        message names the indices, the points and the first leg that cannot reach each.
     """
     pts = as_vectors(p, "p", "m")
     flat = np.ascontiguousarray(pts.reshape(-1, 3))
     theta = np.empty_like(flat)
     status = np.empty(flat.shape[0], dtype=np.int64)
     K.ik_batch(robot.geometry(), flat, theta, status)
+    # the platform hangs below the base: a point above it is reached, if at all, only in
+    # the other assembly mode, whose forward kinematics would not return it
+    status[flat[:, 2] >= 0.0] = -1
     if status.any():
         bad = np.flatnonzero(status)
+
+        def why(code: int) -> str:
+            return "z >= 0, not below the base plane" if code < 0 else f"leg {code}"
+
         shown = "; ".join(
-            f"index {_where(i, pts.shape[:-1])} p={flat[i].tolist()} m (leg {int(status[i])})"
+            f"{_at(i, pts.shape[:-1])}p={flat[i].tolist()} m ({why(int(status[i]))})"
             for i in bad[:5]
         )
         more = f"; and {bad.size - 5} more" if bad.size > 5 else ""

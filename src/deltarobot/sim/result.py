@@ -78,7 +78,7 @@ class SimulationResult:
         for j, axis in enumerate("xyz"):
             cols[f"{axis}_ref"] = self.p_ref[:, j]
         for j, name in enumerate(self.state_names):
-            cols[name] = self.z[:, j]
+            cols[name if name not in cols else f"z_{name}"] = self.z[:, j]
         return cols
 
     def to_csv(self, path: str | Path) -> Path:
