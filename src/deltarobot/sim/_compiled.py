@@ -19,6 +19,8 @@ The kernel returns a status (0 ok, a kinematics status of ``_kinematics_kernels`
 ``DIVERGED`` for a non-finite or runaway state) and the step at which it stopped.
 """
 
+# fmt: off
+# (scalar kernels with long argument lists: wrapped by hand, not one argument per line)
 from __future__ import annotations
 
 import math
@@ -103,30 +105,8 @@ def _saturate(tau, tlim):
 
 @njit_kernel
 def controller_step(
-    geom,
-    cparams,
-    frozen,
-    fixed,
-    kind,
-    gains,
-    tlim,
-    t,
-    q,
-    dq,
-    qd,
-    dqd,
-    ddqd,
-    z,
-    zdot,
-    tau,
-    s,
-    kin,
-    p,
-    jac,
-    jdot,
-    m0,
-    c0,
-    g0,
+    geom, cparams, frozen, fixed, kind, gains, tlim, t, q, dq, qd, dqd, ddqd, z, zdot, tau, s,
+    kin, p, jac, jdot, m0, c0, g0
 ):
     """The control law at a measured state, from the controller's model (configuration
     dependent, or frozen in ``fixed``), saturated to ±tlim; returns a status."""
@@ -156,29 +136,8 @@ def _finite(x):
 
 @njit
 def run_one(
-    geom,
-    pparams,
-    cparams,
-    frozen,
-    fixed,
-    kind,
-    gains,
-    nz,
-    tlim,
-    run,
-    dist,
-    x0,
-    h,
-    n_steps,
-    mode,
-    ratio,
-    q_ref,
-    dq_ref,
-    ddq_ref,
-    out_x,
-    out_tau,
-    out_s,
-    out_p,
+    geom, pparams, cparams, frozen, fixed, kind, gains, nz, tlim, run, dist, x0, h, n_steps,
+    mode, ratio, q_ref, dq_ref, ddq_ref, out_x, out_tau, out_s, out_p
 ):
     """Simulate one closed loop; returns ``(status, last_good_step)``.
 
@@ -273,30 +232,8 @@ def run_one(
             for i in range(nz):
                 z[i] = x[6 + i]
             st = controller_step(
-                geom,
-                cparams,
-                frozen,
-                fixed,
-                kind,
-                gains,
-                tlim,
-                t,
-                q,
-                dq,
-                qd,
-                dqd,
-                ddqd,
-                z,
-                zdot,
-                tau,
-                s,
-                kin,
-                p,
-                jac,
-                jdot,
-                m0,
-                c0,
-                g0,
+                geom, cparams, frozen, fixed, kind, gains, tlim, t, q, dq, qd, dqd, ddqd, z,
+                zdot, tau, s, kin, p, jac, jdot, m0, c0, g0
             )
             if st != 0:
                 return st, k
@@ -419,31 +356,8 @@ def run_one(
 
 @njit_parallel
 def run_batch(
-    geom,
-    pparams,
-    cparams,
-    frozen,
-    fixed,
-    kind,
-    gains,
-    nz,
-    tlim,
-    run,
-    dist,
-    x0,
-    h,
-    n_steps,
-    mode,
-    ratio,
-    q_ref,
-    dq_ref,
-    ddq_ref,
-    out_x,
-    out_tau,
-    out_s,
-    out_p,
-    status,
-    last_step,
+    geom, pparams, cparams, frozen, fixed, kind, gains, nz, tlim, run, dist, x0, h, n_steps,
+    mode, ratio, q_ref, dq_ref, ddq_ref, out_x, out_tau, out_s, out_p, status, last_step
 ):
     """``run_one`` for a batch, in parallel over its first axis.
 
@@ -452,29 +366,9 @@ def run_batch(
     """
     for b in prange(pparams.shape[0]):
         st, last = run_one(
-            geom,
-            pparams[b],
-            cparams[b],
-            frozen,
-            fixed,
-            kind,
-            gains[b],
-            nz,
-            tlim,
-            run[b],
-            dist[b],
-            x0[b],
-            h,
-            n_steps,
-            mode,
-            ratio,
-            q_ref,
-            dq_ref,
-            ddq_ref,
-            out_x[b],
-            out_tau[b],
-            out_s[b],
-            out_p[b],
+            geom, pparams[b], cparams[b], frozen, fixed, kind, gains[b], nz, tlim, run[b],
+            dist[b], x0[b], h, n_steps, mode, ratio, q_ref, dq_ref, ddq_ref, out_x[b],
+            out_tau[b], out_s[b], out_p[b]
         )
         status[b] = st
         last_step[b] = last
