@@ -94,11 +94,19 @@ def _energy(robot: dr.DeltaRobot, model, q: np.ndarray, qd: np.ndarray) -> np.nd
     return t, t + v
 
 
-def _free_motion_drift(robot, model, q, qd, duration, dt):
-    def f(q, qd):
-        return qd, model.forward_dynamics(q, qd, np.zeros_like(q))
+def _free_motion_drift(robot, model, q, qd, duration, dt, tau0=None):
+    """Largest |ΔE| / max T over ``duration``; a constant torque ``tau0`` is conservative
+    too, with potential -τ0·θ, so E = T + V - τ0·θ is what stays constant then."""
+    tau = np.zeros_like(q) if tau0 is None else np.broadcast_to(tau0, q.shape)
 
-    t0, e0 = _energy(robot, model, q, qd)
+    def f(q, qd):
+        return qd, model.forward_dynamics(q, qd, tau)
+
+    def energy(q, qd):
+        t, e = _energy(robot, model, q, qd)
+        return t, e - np.einsum("ni,ni->n", tau, q)
+
+    t0, e0 = energy(q, qd)
     t_max, drift = t0.copy(), np.zeros(len(q))
     for _ in range(round(duration / dt)):
         k1 = f(q, qd)
@@ -107,7 +115,7 @@ def _free_motion_drift(robot, model, q, qd, duration, dt):
         k4 = f(q + dt * k3[0], qd + dt * k3[1])
         q = q + dt / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0])
         qd = qd + dt / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1])
-        t, e = _energy(robot, model, q, qd)
+        t, e = energy(q, qd)
         t_max = np.maximum(t_max, t)
         drift = np.maximum(drift, np.abs(e - e0))
     return drift / t_max, t_max
@@ -128,6 +136,12 @@ def test_energy_is_conserved_in_free_motion(name, model_cls):
     # the fall reaches the stretched-out singularity at the bottom of the workspace)
     drift, t_max = _free_motion_drift(robot, model_cls(robot), q, np.zeros((3, 3)), 0.2, 1e-3)
     assert np.all(t_max > 1e-3 * robot.moving_mass) and np.all(drift <= 1e-8)
+    # with gravity for 1 s: the torque that holds the home pose makes it an equilibrium,
+    # and the robot swings about it from the three states with random rates
+    model = model_cls(robot)
+    tau0 = model.gravity(home)
+    drift, t_max = _free_motion_drift(robot, model, q, 0.3 * qd, 1.0, 1e-3, tau0)
+    assert np.all(t_max > 0) and np.all(drift <= 1e-8)
 
 
 def test_energy_check_detects_a_gravity_slip():
