@@ -4,6 +4,7 @@ Prints (does not assert):
 
 * the compiled loop, continuous and sampled control (best of 5, CPU time);
 * the generic path with a controller written in plain Python;
+* the closed loop on the MuJoCo plant at 0.25 ms and 1 ms physics steps;
 * python-control's ``nlsys`` + ``input_output_response`` of the same closed loop
   (same plant, controller-model and control-law kernels called from its update
   function, reference interpolated from the same grid; solve_ivp RK45 at rtol 1e-6);
@@ -102,6 +103,19 @@ def python_control(sc: dr.Scenario, duration: float) -> float | None:
     return (time.process_time() - t0) / duration * 1e3
 
 
+def mujoco_loop(sc: dr.Scenario, timestep: float) -> float | None:
+    """Closed loop on the MuJoCo plant: loop wall time per simulated second [ms], warm."""
+    try:
+        import mujoco  # noqa: F401
+    except ImportError:
+        return None
+    from deltarobot.scenarios import PlantKind
+
+    mj = dataclasses.replace(sc, plant=PlantKind.MUJOCO, plant_timestep=timestep, duration=2.0)
+    dr.simulate(mj)  # load the kernels and build the model once
+    return min(dr.simulate(mj).info["loop_time_s"] for _ in range(3)) / mj.duration * 1e3
+
+
 def first_run(cache_dir: str) -> float:
     code = (
         "import time; t=time.perf_counter(); import deltarobot as dr; "
@@ -127,7 +141,11 @@ def main() -> None:
     pc = python_control(sc, duration=0.5)
     if pc is not None:
         rows.append(("python-control nlsys + input_output_response (RK45)", pc))
-    print("thesis-circle closed loop, ms of CPU per simulated second (lower is better)")
+    for step in (2.5e-4, 1e-3):
+        mj = mujoco_loop(sc, step)
+        if mj is not None:
+            rows.append((f"MuJoCo plant, {1e3 * step:g} ms physics step (wall time)", mj))
+    print("thesis-circle closed loop, ms per simulated second (lower is better)")
     base = rows[0][1]
     for name, ms in rows:
         print(f"  {name:55s} {ms:10.2f} ms   ({ms / base:8.1f} x compiled)")

@@ -6,7 +6,7 @@ from deltarobot.report.reproduce import RUNS, reproduce
 def test_reproduce_writes_every_claim(tmp_path):
     rep = reproduce(tmp_path, duration=2.5)
     text = (tmp_path / "reproduce.md").read_text()
-    assert set(rep.results) == {label for label, _, _ in RUNS}
+    assert set(rep.results) == {label for label, *_ in RUNS}
     for claim in (
         "converged before 2 s",
         "joint RMS error 0.002 rad",

@@ -96,7 +96,7 @@ def test_sweep_point_equals_simulate_with_those_gains(base, tmp_path):
 def test_cost_terms():
     w = CostWeights()
     ok = {"status": "ok", "rms_joint_error_rad": 2e-3, "chattering_Nm_per_s": 10.0,
-          "peak_torque_Nm": 9.5}  # fmt: skip
+          "peak_torque_Nm": 10.0, "peak_steady_torque_Nm": 9.5}  # fmt: skip
     assert sample_cost(ok, 2.5, math.inf, w) == pytest.approx(2.0 + 0.5)
     assert sample_cost(ok, 2.5, 10.0, w) == pytest.approx(2.0 + 0.5 + 0.5)
     early = {"status": "diverged", "stopped_at_s": 0.5}

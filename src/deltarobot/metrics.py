@@ -9,7 +9,8 @@ run. Definitions (also in docs/metrics.md):
   ``tol`` (5e-3 rad by default; the thesis's 2e-3 rad is an RMS, its peaks are larger),
   ``inf`` if the errors never settle;
 * maximum joint and end-effector errors over ``t >= t_steady``;
-* peak and RMS torque per joint [N m] over the whole run;
+* peak and RMS torque per joint [N m] over the whole run, and the peak over
+  ``t >= t_steady`` (the whole-run peak is often the start transient at the limit);
 * chattering index [N m/s]: mean over the joints of the total variation of τ per
   second over ``t >= t_steady``;
 * control energy [J]: ``∫ Σ |τ_i θ̇_i| dt``, the mechanical work the motors deliver.
@@ -38,6 +39,7 @@ class Metrics:
     max_xyz_error_m: list[float]
     convergence_time_s: float
     peak_torque_Nm: list[float]
+    peak_steady_torque_Nm: list[float]
     rms_torque_Nm: list[float]
     chattering_Nm_per_s: float
     control_energy_J: float
@@ -51,7 +53,7 @@ class Metrics:
 
 def _steady(t: FloatArray, t_steady: float) -> NDArray[np.bool_]:
     mask = t >= t_steady - 1e-12
-    if not mask.any():
+    if mask.sum() < 2:
         raise ValueError(
             f"the run ends at t={t[-1]:.6g} s, before the steady-state window t >= {t_steady} s; "
             "run longer or lower t_steady"
@@ -115,6 +117,7 @@ def compute(
         max_xyz_error_m=np.max(np.abs(ep[steady]), axis=0).tolist(),
         convergence_time_s=convergence_time(t, e, tol),
         peak_torque_Nm=np.max(np.abs(tau), axis=0).tolist(),
+        peak_steady_torque_Nm=np.max(np.abs(tau[steady]), axis=0).tolist(),
         rms_torque_Nm=rms(tau).tolist(),
         chattering_Nm_per_s=chattering_index(t[steady], tau[steady]),
         control_energy_J=control_energy(t, tau, dq),

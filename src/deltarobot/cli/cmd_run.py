@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import math
 import time
 from pathlib import Path
 from typing import Any
@@ -12,8 +13,9 @@ from .. import control, trajectories
 from ..errors import ScenarioError
 from ..metrics import T_STEADY
 from ..report.tables import metrics_rows, precision_claims, text_table
-from ..scenarios import PlantKind, Scenario, builtin_names, load_scenario
+from ..scenarios import ControlMode, PlantKind, Scenario, builtin_names, load_scenario
 from ..sim import simulate
+from ..sim.simulator import effective_scenario
 
 
 def add_scenario_options(p: argparse.ArgumentParser) -> None:
@@ -40,9 +42,10 @@ def steady_duration(text: str) -> float:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"not a number of seconds: {text!r}") from None
-    if not value >= T_STEADY:
+    if not math.isfinite(value) or value <= T_STEADY:
         raise argparse.ArgumentTypeError(
-            f"{text} s is too short: the metrics are over t >= {T_STEADY:g} s, so run at least that"
+            f"--duration {text}: the metrics are over t >= {T_STEADY:g} s, so run longer than "
+            f"that (e.g. {T_STEADY + 1:g})"
         )
     return value
 
@@ -57,7 +60,15 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
         changes["plant"] = PlantKind(args.plant)
     if args.duration is not None:
         changes["duration"] = args.duration
-    return dataclasses.replace(sc, **changes) if changes else sc
+    if not changes:
+        return sc
+    given = ", ".join(
+        f"--{k} {getattr(args, k)}"
+        for k in ("trajectory", "plant", "duration")
+        if getattr(args, k) is not None
+    )
+    changes["description"] = f"{sc.description} [changed on the command line: {given}]"
+    return dataclasses.replace(sc, **changes)
 
 
 def default_out(scenario: Scenario, tag: str) -> Path:
@@ -77,10 +88,17 @@ def _run(args: argparse.Namespace) -> int:
     sc = scenario_from_args(args)
     if args.controller:
         sc = sc.with_controller(args.controller)
+    run = effective_scenario(sc)
+    control_text = (
+        f"sampled at {1e3 * run.control_period:g} ms"
+        if run.mode is ControlMode.SAMPLED
+        else "continuous control"
+    )
     print(
         f"deltarobot run: {sc.name}, controller {sc.controller_name}, plant {sc.plant.value}, "
-        f"{sc.mode.value} control, {sc.duration:g} s at dt = {sc.dt:g} s"
+        f"{control_text}, {sc.duration:g} s at dt = {run.dt:g} s"
     )
+
     result = simulate(sc)
     out = Path(args.out) if args.out else default_out(sc, sc.controller_name)
     save_run(result, sc, out)
@@ -121,9 +139,26 @@ def _compare(args: argparse.Namespace) -> int:
     compare_figures(list(results.values()), list(results), out)
     header, rows = metrics_rows({k: r.metrics for k, r in results.items()})
     print(text_table(header, rows))
+    verdicts = []
+    for name, res in results.items():
+        claims = precision_claims(res.metrics)
+        held = [c.claim for c in claims if c.holds]
+        missed = [c.claim for c in claims if not c.holds]
+        line = f"{name}: thesis claims hold: {', '.join(held) or 'none'}"
+        if missed:
+            line += f"; do not hold: {', '.join(missed)}"
+        verdicts.append(line)
+        print("  " + line)
     (out / "compare.md").write_text(
-        f"# Comparison on `{base.name}`\n\n" + markdown_table(header, rows) + "\n"
+        f"# Comparison on `{base.name}`\n\n"
+        + markdown_table(header, rows)
+        + "\n\n"
+        + "\n".join(f"- {v}" for v in verdicts)
+        + "\n\n"
+        + "Chattering is the mean total variation of τ per second over t ≥ 2 s; compare "
+        "controllers at equal precision (`deltarobot pareto`).\n"
     )
+
     print(f"figures and tables in {out}/")
     return 0
 

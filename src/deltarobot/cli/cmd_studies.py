@@ -128,6 +128,13 @@ def _montecarlo(args: argparse.Namespace) -> int:
     sc = _base(args)
     check_specs(sc, parse_vary(args.vary))  # report a bad --vary before anything runs
     out = _out(args, sc, "montecarlo")
+    if not args.vary and not args.resume:
+        print(
+            "deltarobot montecarlo: warning: no --vary given, so every run is the nominal "
+            "scenario (no spread); e.g. --vary mass_scale=0.2 --vary payload=0:0.5 "
+            "--vary disturbance_phase=pi",
+            file=sys.stderr,
+        )
     print(
         f"deltarobot montecarlo: {args.n} runs of {sc.name} ({sc.controller_name}, "
         f"{sc.duration:g} s), seed {args.seed}, varying {', '.join(args.vary) or 'nothing'}"

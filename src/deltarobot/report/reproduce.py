@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..metrics import Metrics
-from ..scenarios import load_scenario
+from ..scenarios import PlantKind, load_scenario
 from ..sim import simulate
 from ..sim.result import SimulationResult
 from .figures import compare_figures
@@ -20,14 +20,15 @@ from .tables import (
     precision_claims,
 )
 
-#: (label, scenario, controller) of every run the reproduction makes
-RUNS: tuple[tuple[str, str, str], ...] = (
-    ("anftsmc (tuned)", "thesis-circle", "anftsmc"),
-    ("anftsmc-thesis (published gains)", "thesis-circle", "anftsmc-thesis"),
-    ("csmc (tuned)", "thesis-circle", "csmc"),
-    ("csmc-thesis (Table 5.2, SI)", "thesis-circle", "csmc-thesis"),
-    ("anftsmc (tuned), figure-8", "thesis-figure8", "anftsmc"),
-    ("anftsmc (tuned), 1 kHz sampled", "thesis-circle-digital", "anftsmc"),
+#: (label, scenario, controller, plant) of every run the reproduction makes
+RUNS: tuple[tuple[str, str, str, PlantKind], ...] = (
+    ("anftsmc (tuned)", "thesis-circle", "anftsmc", PlantKind.RIGID),
+    ("anftsmc-thesis (published gains)", "thesis-circle", "anftsmc-thesis", PlantKind.RIGID),
+    ("csmc (tuned)", "thesis-circle", "csmc", PlantKind.RIGID),
+    ("csmc-thesis (Table 5.2, SI)", "thesis-circle", "csmc-thesis", PlantKind.RIGID),
+    ("anftsmc (tuned), figure-8", "thesis-figure8", "anftsmc", PlantKind.RIGID),
+    ("anftsmc (tuned), 1 kHz sampled", "thesis-circle-digital", "anftsmc", PlantKind.RIGID),
+    ("anftsmc (tuned), MuJoCo plant", "thesis-circle", "anftsmc", PlantKind.MUJOCO),
 )
 
 
@@ -65,13 +66,17 @@ def reproduce(out: str | Path, duration: float | None = None) -> Reproduction:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     results: dict[str, SimulationResult] = {}
-    for label, scenario, controller in RUNS:
-        sc = load_scenario(scenario).with_controller(controller)
+    for label, scenario, controller, plant in RUNS:
+        sc = dataclasses.replace(load_scenario(scenario).with_controller(controller), plant=plant)
         if duration is not None:
             sc = dataclasses.replace(sc, duration=duration)
         results[label] = simulate(sc)
     m = {k: r.metrics for k, r in results.items()}
-    circle = [k for k, (_, s, _) in zip(results, RUNS, strict=True) if s == "thesis-circle"]
+    circle = [
+        k
+        for k, (_, s, _, plant) in zip(results, RUNS, strict=True)
+        if s == "thesis-circle" and plant is PlantKind.RIGID
+    ]
     compare_figures([results[k] for k in circle], circle, out)
     header, rows = metrics_rows(m)
     lines = [
@@ -79,7 +84,8 @@ def reproduce(out: str | Path, duration: float | None = None) -> Reproduction:
         "",
         "Every run: thesis robot in SI, exact rigid plant, nominal lumped model in the "
         "controller, §5.8 disturbance (N·in read and converted), RK4 at 1 ms, start at rest on "
-        "the path. Claims: converged before "
+        "the path (the MuJoCo row: the closed-chain plant at 0.25 ms, the controller at that "
+        "rate). Claims: converged before "
         f"{CLAIM_CONVERGENCE_S:g} s, joint RMS ≤ {CLAIM_JOINT_RMS_RAD:g} rad, X and Y RMS ≤ "
         f"{CLAIM_XY_RMS_M * 1e3:.3f} mm (0.01 in).",
         "",
@@ -91,13 +97,17 @@ def reproduce(out: str | Path, duration: float | None = None) -> Reproduction:
     for label in results:
         lines += [f"## {label}", "", claims_table(precision_claims(m[label])), ""]
     lines += [
-        "## Chattering at (roughly) equal precision",
+        "## Chattering, at each pair's own precision",
         "",
         "| claim | measured | verdict |",
         "|---|---|---|",
         _chattering_claim(m, "anftsmc (tuned)", "csmc (tuned)"),
         _chattering_claim(m, "anftsmc-thesis (published gains)", "csmc-thesis (Table 5.2, SI)"),
         "",
+        "The two rows compare controllers at their own precision (see the RMS column); "
+        "the fair comparison at equal precision is over the gains: `deltarobot pareto` "
+        "(docs/studies.md) finds CSMC dominating when both are sampled at 1 kHz and "
+        "ANFTSMC chattering less only in a band of precision when both run continuously. "
         "The published ANFTSMC gains fall short in consistent SI units: their steady error "
         "scales with disturbance / (M k), and η = 1.3 rad/s² is far below the disturbance's "
         "≈ 7 rad/s² at the joints. Table 5.2's CSMC gains, rescaled like the inertias, are "

@@ -31,6 +31,7 @@ def metrics_rows(metrics: Mapping[str, Metrics]) -> tuple[list[str], list[list[s
         "Z RMS [mm]",
         "converged [s]",
         "peak τ [N m]",
+        "peak τ t≥2 s",
         "chattering [N m/s]",
         "energy [J]",
     ]
@@ -44,6 +45,7 @@ def metrics_rows(metrics: Mapping[str, Metrics]) -> tuple[list[str], list[list[s
                 _fmt(m.rms_xyz_error_m[2], 1e3),
                 _fmt(m.convergence_time_s),
                 _fmt(max(m.peak_torque_Nm)),
+                _fmt(max(m.peak_steady_torque_Nm)),
                 _fmt(m.chattering_Nm_per_s),
                 _fmt(m.control_energy_J),
             ]
@@ -83,8 +85,10 @@ def precision_claims(m: Metrics) -> list[Claim]:
     return [
         Claim(
             "converged before 2 s",
-            f"{_fmt(m.convergence_time_s)} s (every joint error < "
-            f"{m.convergence_tol_rad:g} rad after it)",
+            f"{m.convergence_time_s:.3g} s (every joint error < {m.convergence_tol_rad:g} rad "
+            "after it)"
+            if math.isfinite(m.convergence_time_s)
+            else f"never (a joint error is >= {m.convergence_tol_rad:g} rad until the end)",
             m.convergence_time_s < CLAIM_CONVERGENCE_S,
         ),
         Claim(

@@ -162,6 +162,13 @@ class Scenario:
             raise ScenarioError(f"torque_limit must be > 0 N m, got {self.torque_limit!r}")
         # the actuator limit is the tighter of the robot's and the scenario's
         object.__setattr__(self, "torque_limit", min(self.torque_limit, self.robot.torque_limit))
+        if self.plant is PlantKind.MUJOCO:
+            steps = self.duration / self.plant_timestep
+            if abs(steps - round(steps)) > 1e-6 * max(1.0, steps):
+                raise ScenarioError(
+                    f"duration {self.duration} s is not a whole number of MuJoCo physics steps "
+                    f"plant.timestep = {self.plant_timestep} s (the controller runs at that rate)"
+                )
         if self.plant is PlantKind.MUJOCO and (self.sensor.active or self.friction is not None):
             raise ScenarioError(
                 "the MuJoCo plant does not model the [sensor] chain or [friction] yet; remove "

@@ -145,6 +145,24 @@ def loop_inputs(scenario: Scenario, reference: JointReference | None = None) -> 
     )
 
 
+def effective_scenario(scenario: Scenario) -> Scenario:
+    """The scenario as it runs: on the MuJoCo plant, the torque is held over each physics
+    step, so the controller is sampled at ``plant_timestep`` and the log has that step."""
+    if scenario.plant is not PlantKind.MUJOCO:
+        return scenario
+    return dataclasses.replace(
+        scenario,
+        dt=scenario.plant_timestep,
+        mode=ControlMode.SAMPLED,
+        control_period=scenario.plant_timestep,
+    )
+
+
+def _controller_label(scenario: Scenario) -> str:
+    ctrl = scenario.controller
+    return scenario.controller_name if isinstance(ctrl, CompiledController) else type(ctrl).__name__
+
+
 def simulate(scenario: Scenario) -> SimulationResult:
     """Run ``scenario`` and return its :class:`SimulationResult`.
 
@@ -159,16 +177,10 @@ def simulate(scenario: Scenario) -> SimulationResult:
         A MuJoCo plant without the ``mujoco`` extra installed.
     """
     start = time.perf_counter()
-    if scenario.plant is PlantKind.MUJOCO:
-        # the controller runs at the physics rate, held over each physics step
-        scenario = dataclasses.replace(
-            scenario,
-            dt=scenario.plant_timestep,
-            mode=ControlMode.SAMPLED,
-            control_period=scenario.plant_timestep,
-        )
+    scenario = effective_scenario(scenario)
     inputs = loop_inputs(scenario)
-    first_call = not C.run_one.signatures  # the loop kernel is loaded or compiled now
+    kernel = C.controller_step if scenario.plant is PlantKind.MUJOCO else C.run_one
+    first_call = not kernel.signatures  # the loop kernel is loaded or compiled now
     loop_start = time.perf_counter()
     if scenario.plant is PlantKind.MUJOCO:
         from ._stepping import run_stepping
@@ -186,7 +198,7 @@ def simulate(scenario: Scenario) -> SimulationResult:
     nz = x.shape[1] - 6
     info = {
         "scenario": scenario.name,
-        "controller": scenario.controller_name,
+        "controller": _controller_label(scenario),
         "plant": scenario.plant.value,
         "controller_model": scenario.controller_model.value,
         "mode": scenario.mode.value,
@@ -259,7 +271,7 @@ def diverged(scenario: Scenario, status: int, step: int, x: FloatArray) -> Simul
     """The error for a run that stopped at ``step`` with loop status ``status``."""
     why = _STATUS_TEXT.get(int(status), f"status {status}")
     return SimulationDivergedError(
-        f"scenario {scenario.name!r} with controller {scenario.controller_name!r} diverged at "
+        f"scenario {scenario.name!r} with controller {_controller_label(scenario)!r} diverged at "
         f"t = {step * scenario.dt:.4f} s: {why}; state q = {np.round(x[0:3], 6).tolist()} rad, "
         f"dq = {np.round(x[3:6], 4).tolist()} rad/s"
     )

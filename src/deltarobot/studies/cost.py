@@ -94,7 +94,7 @@ def sample_cost(
     c = float(row["chattering_Nm_per_s"])
     j = w.rms * e / 1e-3 + w.chattering * c
     if math.isfinite(torque_limit) and w.torque:
-        peak = float(row["peak_torque_Nm"])
+        peak = float(row["peak_steady_torque_Nm"])  # not the start transient
         j += w.torque * max(0.0, peak / torque_limit - w.torque_margin) / (1.0 - w.torque_margin)
     return j if math.isfinite(j) else 2.0 * w.diverged
 

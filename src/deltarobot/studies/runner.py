@@ -41,12 +41,18 @@ _LISTS = {
     "max_joint_error_rad": ("1", "2", "3"),
     "max_xyz_error_m": ("x", "y", "z"),
     "peak_torque_Nm": ("1", "2", "3"),
+    "peak_steady_torque_Nm": ("1", "2", "3"),
     "rms_torque_Nm": ("1", "2", "3"),
 }
 _SCALARS = ("convergence_time_s", "chattering_Nm_per_s", "control_energy_J")
 
 #: summaries over the joints, the ones studies rank and tune by
-SUMMARY_COLUMNS = ["rms_joint_error_rad", "max_joint_error_rad", "peak_torque_Nm"]
+SUMMARY_COLUMNS = [
+    "rms_joint_error_rad",
+    "max_joint_error_rad",
+    "peak_torque_Nm",
+    "peak_steady_torque_Nm",
+]
 
 #: every metric column of a results file (per-joint / per-axis values, then summaries)
 METRIC_COLUMNS = [
@@ -61,7 +67,7 @@ def metric_values(m: Metrics | None) -> dict[str, float]:
 
     The summaries are the RMS over the joints of the per-joint RMS errors (the RMS of
     all three joint errors together), the largest per-joint maximum error and the
-    largest per-joint peak torque.
+    largest per-joint peak torques (whole run, and over the steady window).
     """
     if m is None:
         return dict.fromkeys(METRIC_COLUMNS, math.nan)
@@ -75,6 +81,7 @@ def metric_values(m: Metrics | None) -> dict[str, float]:
     out["rms_joint_error_rad"] = float(np.sqrt(np.mean(np.square(m.rms_joint_error_rad))))
     out["max_joint_error_rad"] = float(max(m.max_joint_error_rad))
     out["peak_torque_Nm"] = float(max(m.peak_torque_Nm))
+    out["peak_steady_torque_Nm"] = float(max(m.peak_steady_torque_Nm))
     return out
 
 

@@ -1,0 +1,47 @@
+"""The product's headline: the thesis's precision claims hold with the shipped defaults.
+
+Bounded invariants (RMS, convergence), not sample values: sliding modes amplify rounding
+differences between machines (DESIGN.md).
+"""
+
+import dataclasses
+
+import pytest
+
+import deltarobot as dr
+from deltarobot.report.tables import CLAIM_CONVERGENCE_S, CLAIM_JOINT_RMS_RAD, CLAIM_XY_RMS_M
+from deltarobot.scenarios import PlantKind
+
+
+def assert_claims(metrics: dr.metrics.Metrics) -> None:
+    assert metrics.convergence_time_s < CLAIM_CONVERGENCE_S
+    assert max(metrics.rms_joint_error_rad) <= CLAIM_JOINT_RMS_RAD
+    assert max(metrics.rms_xyz_error_m[:2]) <= CLAIM_XY_RMS_M
+
+
+@pytest.mark.parametrize(
+    ("scenario", "controller"),
+    [
+        ("thesis-circle", "anftsmc"),  # `deltarobot run` with no arguments
+        ("thesis-figure8", "anftsmc"),  # `deltarobot run --trajectory figure8`
+        ("thesis-circle-digital", "anftsmc"),
+        ("thesis-circle", "csmc"),  # `deltarobot run --controller csmc`
+    ],
+)
+def test_defaults_meet_the_thesis_claims(scenario, controller):
+    sc = dr.load_scenario(scenario).with_controller(controller)
+    assert sc.duration == 10.0
+    assert_claims(dr.simulate(sc).metrics)
+
+
+def test_published_gains_miss_the_joint_claim_in_si_units():
+    metrics = dr.simulate(dr.load_scenario().with_controller("anftsmc-thesis")).metrics
+    assert max(metrics.rms_joint_error_rad) > 3 * CLAIM_JOINT_RMS_RAD
+
+
+def test_mujoco_plant_meets_the_thesis_claims():
+    pytest.importorskip("mujoco")
+    sc = dataclasses.replace(dr.load_scenario(), plant=PlantKind.MUJOCO, duration=3.0)
+    res = dr.simulate(sc)
+    assert res.info["plant"] == "mujoco" and res.info["dt_s"] == sc.plant_timestep
+    assert_claims(res.metrics)
