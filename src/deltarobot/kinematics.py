@@ -40,8 +40,10 @@ def as_vectors(value: ArrayLike, name: str, unit: str) -> FloatArray:
         raise ValueError(f"{name} must have shape (..., 3) [{unit}], got shape {arr.shape}")
     bad = ~np.isfinite(arr).all(axis=-1)
     if bad.any():
-        where = _indices(bad)
-        raise ValueError(f"{name} must be finite [{unit}]; NaN or inf at index {where}")
+        where = f" at index {_indices(bad)}" if bad.ndim else ""
+        raise ValueError(
+            f"{name} must be finite [{unit}]; got NaN or inf{where}: {arr[bad].tolist()}"
+        )
     return arr
 
 
@@ -81,7 +83,8 @@ def inverse_kinematics(robot: DeltaRobot, p: ArrayLike) -> FloatArray:
     Returns
     -------
     theta : ndarray, shape (..., 3)
-        Joint angles [rad], elbow-out branch.
+        Joint angles [rad], elbow-out branch. Joint limits are not applied here (the
+        geometry alone decides); ``check_workspace`` and the workspace analysis apply them.
 
     Raises
     ------
