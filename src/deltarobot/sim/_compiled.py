@@ -19,8 +19,6 @@ The kernel returns a status (0 ok, a kinematics status of ``_kinematics_kernels`
 ``DIVERGED`` for a non-finite or runaway state) and the step at which it stopped.
 """
 
-# fmt: off
-# (scalar kernels with long argument lists: wrapped by hand, not one argument per line)
 from __future__ import annotations
 
 import math
@@ -30,13 +28,7 @@ import numpy as np
 from .._jit import njit, njit_kernel, njit_parallel, prange
 from .._kinematics_kernels import N_WORK, W_U, W_W, kinematic_state
 from ..control._kernels import control_law
-from ..dynamics._kernels import (
-    N_PARAMS,
-    P_K_BB,
-    P_MG_PLATFORM,
-    model_terms,
-    terms_from_kinematics,
-)
+from ..dynamics._kernels import N_PARAMS, P_K_BB, P_MG_PLATFORM, model_terms, terms_from_kinematics
 from ..dynamics.friction import N_FRICTION_PARAMS, friction_torque
 from ..kinematics import DIRECT_SINGULARITY_TOL
 
@@ -266,40 +258,14 @@ def run_one(
                 # controller's model and plant share the kinematics (same geometry)
                 if frozen:
                     control_law(
-                        kind,
-                        gains,
-                        ts,
-                        q,
-                        dq,
-                        qd,
-                        dqd,
-                        ddqd,
-                        z,
-                        fm,
-                        fc,
-                        fg,
-                        tau_stage,
-                        zdot,
-                        s_stage,
+                        kind, gains, ts, q, dq, qd, dqd, ddqd, z, fm, fc, fg, tau_stage, zdot,
+                        s_stage
                     )
                 else:
                     terms_from_kinematics(cparams, rf, q, dq, u, w, jac, jdot, m0, c0, g0)
                     control_law(
-                        kind,
-                        gains,
-                        ts,
-                        q,
-                        dq,
-                        qd,
-                        dqd,
-                        ddqd,
-                        z,
-                        m0,
-                        c0,
-                        g0,
-                        tau_stage,
-                        zdot,
-                        s_stage,
+                        kind, gains, ts, q, dq, qd, dqd, ddqd, z, m0, c0, g0, tau_stage, zdot,
+                        s_stage
                     )
                 _saturate(tau_stage, tlim)
                 for i in range(nz):
