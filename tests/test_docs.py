@@ -27,12 +27,23 @@ def test_scenario_reference_example_loads_and_runs():
     assert max(res.metrics.rms_joint_error_rad) < 0.01
 
 
-def test_readme_python_examples_run(tmp_path, monkeypatch):
+DOCS_WITH_CODE = sorted(
+    p.relative_to(ROOT).as_posix()
+    for p in [ROOT / "README.md", *(ROOT / "docs").glob("*.md")]
+    if blocks(p, "python")
+)
+
+
+@pytest.mark.parametrize("doc", DOCS_WITH_CODE)
+def test_python_examples_in_the_docs_run(doc, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    code = blocks(ROOT / "README.md", "python")
-    assert code, "the README has no Python example"
-    for source in code:
-        exec(compile(source, "README.md", "exec"), {})
+    namespace: dict[str, object] = {}  # a page's examples build on each other
+    for source in blocks(ROOT / doc, "python"):
+        exec(compile(source, doc, "exec"), namespace)
+
+
+def test_readme_has_a_python_example():
+    assert "README.md" in DOCS_WITH_CODE
 
 
 def readme_commands() -> list[str]:
