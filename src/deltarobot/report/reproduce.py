@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..errors import MissingExtraError
 from ..metrics import Metrics
 from ..scenarios import PlantKind, load_scenario
 from ..sim import simulate
@@ -66,11 +67,15 @@ def reproduce(out: str | Path, duration: float | None = None) -> Reproduction:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     results: dict[str, SimulationResult] = {}
+    skipped = []
     for label, scenario, controller, plant in RUNS:
         sc = dataclasses.replace(load_scenario(scenario).with_controller(controller), plant=plant)
         if duration is not None:
             sc = dataclasses.replace(sc, duration=duration)
-        results[label] = simulate(sc)
+        try:
+            results[label] = simulate(sc)
+        except MissingExtraError as exc:  # the MuJoCo row needs the optional extra
+            skipped.append(f"{label}: skipped ({exc})")
     m = {k: r.metrics for k, r in results.items()}
     circle = [
         k
@@ -114,6 +119,7 @@ def reproduce(out: str | Path, duration: float | None = None) -> Reproduction:
         "stable but weak. See docs/thesis-readings.md.",
         "",
     ]
+    lines += [f"- {line}" for line in skipped]
     text = "\n".join(lines)
     (out / "reproduce.md").write_text(text)
     return Reproduction(results, text)
