@@ -94,18 +94,8 @@ def _saved(out: Path) -> int:
 def _print_metrics(summary: list[dict[str, Any]]) -> None:
     from ..report.study_figures import unit
     from ..report.tables import text_table
+    from ..studies.montecarlo import HISTOGRAM_COLUMNS as shown
 
-    shown = (
-        "rms_joint_error_rad",
-        "max_joint_error_rad",
-        "rms_xyz_error_m_x",
-        "rms_xyz_error_m_y",
-        "rms_xyz_error_m_z",
-        "convergence_time_s",
-        "peak_torque_Nm",
-        "chattering_Nm_per_s",
-        "control_energy_J",
-    )
     rows = []
     by_metric = {e["metric"]: e for e in summary}
     for e in (by_metric[m] for m in shown if m in by_metric):

@@ -27,6 +27,7 @@ _UNITS = (
     ("rms_xyz_error_m", 1e3, "mm"),
     ("max_xyz_error_m", 1e3, "mm"),
     ("peak_torque_Nm", 1.0, "N m"),
+    ("peak_steady_torque_Nm", 1.0, "N m"),
     ("rms_torque_Nm", 1.0, "N m"),
     ("chattering_Nm_per_s", 1.0, "N m/s"),
     ("control_energy_J", 1.0, "J"),

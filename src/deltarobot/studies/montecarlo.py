@@ -41,7 +41,7 @@ HISTOGRAM_COLUMNS = (
     "rms_xyz_error_m_y",
     "rms_xyz_error_m_z",
     "convergence_time_s",
-    "peak_torque_Nm",
+    "peak_steady_torque_Nm",
     "chattering_Nm_per_s",
     "control_energy_J",
 )
@@ -364,7 +364,7 @@ def draw_figures(rows: Sequence[Mapping[str, Any]], folder: Path) -> list[Path]:
         "joint RMS error": [f"rms_joint_error_rad_{j}" for j in "123"],
         "max joint error": [f"max_joint_error_rad_{j}" for j in "123"],
         "end-effector RMS error": [f"rms_xyz_error_m_{a}" for a in "xyz"],
-        "peak torque": [f"peak_torque_Nm_{j}" for j in "123"],
+        "peak torque, t ≥ 2 s": [f"peak_steady_torque_Nm_{j}" for j in "123"],
         "RMS torque": [f"rms_torque_Nm_{j}" for j in "123"],
     }
     return [
