@@ -54,9 +54,11 @@ def run_stepping(scenario: Scenario, inputs: LoopInputs) -> tuple[FloatArray, ..
     x = inputs.x0.copy()
     plant.reset(x[0:3], x[3:6])
     t = np.arange(n + 1) * h
-    td = np.zeros((n + 1, 3))
-    if scenario.disturbance is not None:
-        td = scenario.disturbance.torque(t)
+    # the same sinusoid table as the compiled loop (phase offsets included), per step
+    tab = inputs.dist
+    td = np.einsum(
+        "jk,njk->nj", tab[:, :, 0], np.sin(t[:, None, None] * tab[:, :, 1] + tab[:, :, 2])
+    )
     payload = scenario.payload.mass_at(t) if scenario.payload is not None else None
     out_x = np.zeros((n + 1, 6 + nz))
     out_tau = np.zeros((n + 1, 3))
