@@ -45,3 +45,19 @@ def test_mujoco_plant_meets_the_thesis_claims():
     res = dr.simulate(sc)
     assert res.info["plant"] == "mujoco" and res.info["dt_s"] == sc.plant_timestep
     assert_claims(res.metrics)
+
+
+def test_mujoco_plant_with_friction_agrees_with_the_rigid_plant():
+    """The same joint friction on both plants, under a PD law that feels it (no robust
+    term): the MuJoCo run follows the rigid one, and not the frictionless one."""
+    pytest.importorskip("mujoco")
+    friction = dr.Friction(viscous=0.05, coulomb=0.3)
+    base = dataclasses.replace(dr.load_scenario(), duration=2.5, disturbance=None)
+    base = base.with_controller("pd")
+
+    def rms(**changes):
+        return max(dr.simulate(dataclasses.replace(base, **changes)).metrics.rms_joint_error_rad)
+
+    mj = rms(plant=PlantKind.MUJOCO, friction=friction)
+    assert mj == pytest.approx(rms(friction=friction), rel=0.05)
+    assert mj > 1.5 * rms(plant=PlantKind.MUJOCO)

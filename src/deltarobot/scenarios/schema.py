@@ -169,10 +169,10 @@ class Scenario:
                     f"duration {self.duration} s is not a whole number of MuJoCo physics steps "
                     f"plant.timestep = {self.plant_timestep} s (the controller runs at that rate)"
                 )
-        if self.plant is PlantKind.MUJOCO and (self.sensor.active or self.friction is not None):
+        if self.plant is PlantKind.MUJOCO and self.sensor.active:
             raise ScenarioError(
-                "the MuJoCo plant does not model the [sensor] chain or [friction] yet; remove "
-                "them or use plant.model = 'rigid'"
+                "the MuJoCo plant does not model the [sensor] chain yet; remove it or use "
+                "plant.model = 'rigid'"
             )
         steps = self.duration / self.dt
         if abs(steps - round(steps)) > 1e-6 * max(1.0, steps):

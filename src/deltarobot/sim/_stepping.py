@@ -15,6 +15,7 @@ from numpy.typing import NDArray
 
 from .._kinematics_kernels import N_WORK
 from ..control import CompiledController
+from ..dynamics.friction import friction_torque
 from ..errors import ScenarioError
 from ..scenarios import Scenario
 from . import _compiled as C
@@ -46,6 +47,8 @@ def run_stepping(scenario: Scenario, inputs: LoopInputs) -> tuple[FloatArray, ..
         raise ScenarioError("the MuJoCo plant runs built-in controllers only (for now)")
     if scenario.sensor.active:
         raise ScenarioError("sensor effects are not supported with the MuJoCo plant (yet)")
+    friction = scenario.friction.params() if scenario.friction is not None else None
+    fr = np.zeros(3)
     h = scenario.dt
     n = scenario.n_steps
     nz = ctrl.n_states
@@ -125,6 +128,9 @@ def run_stepping(scenario: Scenario, inputs: LoopInputs) -> tuple[FloatArray, ..
             current_payload = float(payload[k])
             plant.set_payload(current_payload)
         td[k] += tau
+        if friction is not None:  # joint friction at the step's start, held like the torque
+            friction_torque(friction, q, dq, fr)
+            td[k] -= fr
         q, dq = plant.step(td[k], h)
         if k % 64 == 0 and not (np.isfinite(q).all() and np.abs(dq).max() < C.MAX_RATE):
             raise diverged(scenario, C.DIVERGED, k + 1, np.concatenate([q, dq, z]))
