@@ -6,6 +6,7 @@ differences between machines (DESIGN.md).
 
 import dataclasses
 
+import numpy as np
 import pytest
 
 import deltarobot as dr
@@ -61,3 +62,19 @@ def test_mujoco_plant_with_friction_agrees_with_the_rigid_plant():
     mj = rms(plant=PlantKind.MUJOCO, friction=friction)
     assert mj == pytest.approx(rms(friction=friction), rel=0.05)
     assert mj > 1.5 * rms(plant=PlantKind.MUJOCO)
+
+
+def test_mujoco_plant_measurement_chain():
+    pytest.importorskip("mujoco")
+    base = dataclasses.replace(dr.load_scenario(), plant=PlantKind.MUJOCO, duration=2.5)
+    clean = max(dr.simulate(base).metrics.rms_joint_error_rad)
+
+    def run(**sensor):
+        sc = dataclasses.replace(base, sensor=dr.scenarios.Sensor(**sensor))
+        return dr.simulate(sc)
+
+    a, b = run(noise_q=2e-4, seed=3), run(noise_q=2e-4, seed=3)
+    np.testing.assert_array_equal(a.q, b.q)  # seeded
+    assert np.abs(a.q - run(noise_q=2e-4, seed=4).q).max() > 0
+    assert max(run(delay=5e-3).metrics.rms_joint_error_rad) > 2 * clean
+    assert max(run(counts_per_rev=2**10).metrics.rms_joint_error_rad) > 2 * clean

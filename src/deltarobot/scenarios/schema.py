@@ -169,11 +169,7 @@ class Scenario:
                     f"duration {self.duration} s is not a whole number of MuJoCo physics steps "
                     f"plant.timestep = {self.plant_timestep} s (the controller runs at that rate)"
                 )
-        if self.plant is PlantKind.MUJOCO and self.sensor.active:
-            raise ScenarioError(
-                "the MuJoCo plant does not model the [sensor] chain yet; remove it or use "
-                "plant.model = 'rigid'"
-            )
+
         steps = self.duration / self.dt
         if abs(steps - round(steps)) > 1e-6 * max(1.0, steps):
             raise ScenarioError(
@@ -186,7 +182,7 @@ class Scenario:
                     f"controller.period {self.control_period} s must be a whole multiple of "
                     f"the step dt = {self.dt} s (e.g. {self.dt}, {2 * self.dt}, ...)"
                 )
-        elif self.sensor.active:
+        elif self.sensor.active and self.plant is not PlantKind.MUJOCO:
             raise ScenarioError(
                 "sensor noise, quantisation and delay act on a sampled controller: set "
                 "controller.mode = 'sampled' or remove the [sensor] settings"

@@ -45,8 +45,7 @@ def run_stepping(scenario: Scenario, inputs: LoopInputs) -> tuple[FloatArray, ..
     ctrl = scenario.controller
     if not isinstance(ctrl, CompiledController):
         raise ScenarioError("the MuJoCo plant runs built-in controllers only (for now)")
-    if scenario.sensor.active:
-        raise ScenarioError("sensor effects are not supported with the MuJoCo plant (yet)")
+    measure = _MeasurementChain(scenario) if scenario.sensor.active else None
     friction = scenario.friction.params() if scenario.friction is not None else None
     fr = np.zeros(3)
     h = scenario.dt
@@ -96,26 +95,9 @@ def run_stepping(scenario: Scenario, inputs: LoopInputs) -> tuple[FloatArray, ..
         row[3:6] = dq
         row[6:] = z
         i = 2 * k
-        st = law(
-            *args,
-            k * h,
-            q,
-            dq,
-            ref.q[i],
-            ref.dq[i],
-            ref.ddq[i],
-            z,
-            zdot,
-            tau,
-            s,
-            kin,
-            work3,
-            jac,
-            jdot,
-            m0,
-            c0,
-            g0,
-        )
+        qm, dqm = (q, dq) if measure is None else measure(q, dq)
+        st = law(*args, k * h, qm, dqm, ref.q[i], ref.dq[i], ref.ddq[i], z, zdot, tau, s, kin,
+                 work3, jac, jdot, m0, c0, g0)  # fmt: skip
         if st != 0:
             raise diverged(scenario, st, k, row)
         out_tau[k] = tau
@@ -142,3 +124,26 @@ def run_stepping(scenario: Scenario, inputs: LoopInputs) -> tuple[FloatArray, ..
         )
         raise diverged(scenario, C.DIVERGED, bad, out_x[bad])
     return out_x, out_tau, out_s, out_p
+
+
+class _MeasurementChain:
+    """Noise, encoder quantisation and delay of the measured (θ, θ̇), one sample per
+    physics step, as the compiled loop's chain (NumPy's generator, seeded by the
+    scenario; the realisation differs from the compiled loop's)."""
+
+    def __init__(self, scenario: Scenario) -> None:
+        sensor = scenario.sensor
+        self.noise_q, self.noise_dq = sensor.noise_q, sensor.noise_dq
+        cpr = sensor.counts_per_rev
+        self.quantum = 2.0 * np.pi / cpr if cpr else 0.0
+        self.delay = round(sensor.delay / scenario.control_period)
+        self.rng = np.random.default_rng(sensor.seed)
+        self.history: list[tuple[FloatArray, FloatArray]] = []
+
+    def __call__(self, q: FloatArray, dq: FloatArray) -> tuple[FloatArray, FloatArray]:
+        qm = q + self.noise_q * self.rng.standard_normal(3) if self.noise_q else q.copy()
+        dqm = dq + self.noise_dq * self.rng.standard_normal(3) if self.noise_dq else dq.copy()
+        if self.quantum:
+            qm = self.quantum * np.floor(qm / self.quantum + 0.5)
+        self.history.append((qm, dqm))
+        return self.history[max(0, len(self.history) - 1 - self.delay)]
