@@ -220,8 +220,35 @@ def _check_nftsm_surface(cls: str, alpha: Any, beta: Any, k1: Any, k2: Any) -> t
     return a, b, _positive(f"{cls}.k1", k1), _positive(f"{cls}.k2", k2)
 
 
+class _NFTSMSwitching:
+    """What RNFTSMC and ANFTSMC gains share besides their fields."""
+
+    switching: Switching
+    e2_switching: Switching | None
+
+    @property
+    def phi2(self) -> Switching:
+        """The switching function used on e2 in the equivalent control."""
+        return self.switching if self.e2_switching is None else self.e2_switching
+
+
+def _check_nftsm_common(g: Any) -> str:
+    """Validate (and store as floats) the surface, reaching and switching gains shared by
+    RNFTSMC and ANFTSMC; returns the class name for further messages."""
+    n = type(g).__name__
+    a, b, k1, k2 = _check_nftsm_surface(n, g.alpha, g.beta, g.k1, g.k2)
+    for name, val in (("alpha", a), ("beta", b), ("k1", k1), ("k2", k2)):
+        object.__setattr__(g, name, val)
+    object.__setattr__(g, "k", _positive(f"{n}.k", g.k))
+    object.__setattr__(g, "eta", _positive(f"{n}.eta (η)", g.eta))
+    _switching(f"{n}.switching", g.switching)
+    if g.e2_switching is not None:
+        _switching(f"{n}.e2_switching", g.e2_switching)
+    return n
+
+
 @dataclass(frozen=True)
-class RNFTSMCGains:
+class RNFTSMCGains(_NFTSMSwitching):
     """Robust nonsingular fast terminal SMC with known bounds (thesis eq. 4.24-4.30).
 
     ``s = e1 + k1 |e1|^α sign(e1) + k2 |e2|^β sign(e2)``;
@@ -266,22 +293,9 @@ class RNFTSMCGains:
     e2_switching: Switching | None = None
 
     def __post_init__(self) -> None:
-        n = type(self).__name__
-        a, b, k1, k2 = _check_nftsm_surface(n, self.alpha, self.beta, self.k1, self.k2)
-        for name, val in (("alpha", a), ("beta", b), ("k1", k1), ("k2", k2)):
-            object.__setattr__(self, name, val)
-        object.__setattr__(self, "k", _positive(f"{n}.k", self.k))
-        object.__setattr__(self, "eta", _positive(f"{n}.eta (η)", self.eta))
+        n = _check_nftsm_common(self)
         for name in ("b0", "b1", "b2"):
             object.__setattr__(self, name, _nonnegative(f"{n}.{name}", getattr(self, name)))
-        _switching(f"{n}.switching", self.switching)
-        if self.e2_switching is not None:
-            _switching(f"{n}.e2_switching", self.e2_switching)
-
-    @property
-    def phi2(self) -> Switching:
-        """The switching function used on e2 in the equivalent control."""
-        return self.switching if self.e2_switching is None else self.e2_switching
 
     def vector(self) -> FloatArray:
         """Kernel gain vector, layout ``_kernels.NF_*``, shape (``NF_N``,)."""
@@ -289,7 +303,7 @@ class RNFTSMCGains:
 
 
 @dataclass(frozen=True)
-class ANFTSMCGains:
+class ANFTSMCGains(_NFTSMSwitching):
     """Adaptive NFTSMC (thesis eq. 4.42-4.46): RNFTSMC with estimated bounds b̂.
 
     Per joint j (default), with ``w_j = |s_j| |e2_j|^(β-1)``:
@@ -327,12 +341,7 @@ class ANFTSMCGains:
     e2_switching: Switching | None = None
 
     def __post_init__(self) -> None:
-        n = type(self).__name__
-        a, b, k1, k2 = _check_nftsm_surface(n, self.alpha, self.beta, self.k1, self.k2)
-        for name, val in (("alpha", a), ("beta", b), ("k1", k1), ("k2", k2)):
-            object.__setattr__(self, name, val)
-        object.__setattr__(self, "k", _positive(f"{n}.k", self.k))
-        object.__setattr__(self, "eta", _positive(f"{n}.eta (η)", self.eta))
+        n = _check_nftsm_common(self)
         for name in ("lambda0", "lambda1", "lambda2"):
             object.__setattr__(self, name, _nonnegative(f"{n}.{name}", getattr(self, name)))
         b0 = np.asarray(self.b_hat0, dtype=object)
@@ -342,14 +351,6 @@ class ANFTSMCGains:
             )
         vals = tuple(_nonnegative(f"{n}.b_hat0[{i}]", v) for i, v in enumerate(b0))
         object.__setattr__(self, "b_hat0", vals)
-        _switching(f"{n}.switching", self.switching)
-        if self.e2_switching is not None:
-            _switching(f"{n}.e2_switching", self.e2_switching)
-
-    @property
-    def phi2(self) -> Switching:
-        """The switching function used on e2 in the equivalent control."""
-        return self.switching if self.e2_switching is None else self.e2_switching
 
     def vector(self) -> FloatArray:
         """Kernel gain vector, layout ``_kernels.NF_*``, shape (``NF_N``,)."""
