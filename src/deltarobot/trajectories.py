@@ -119,8 +119,24 @@ def _stack(x: FloatArray, y: FloatArray, z: FloatArray) -> FloatArray:
 # --------------------------------------------------------------------------- planar curves
 
 
+class _Periodic:
+    """A trajectory that repeats at ``frequency`` [Hz] and is defined for every ``t``."""
+
+    frequency: float
+
+    @property
+    def period(self) -> float:
+        """``1 / f`` [s]."""
+        return 1.0 / self.frequency
+
+    @property
+    def duration(self) -> None:
+        """Defined for every ``t``."""
+        return None
+
+
 @dataclass(frozen=True)
-class Circle:
+class Circle(_Periodic):
     """The thesis circle (§5.4, appendix C), in a horizontal plane.
 
     ``x = cx + R cos(2π f t)``, ``y = cy + R sin(2π f t)``, ``z = cz``.
@@ -150,16 +166,6 @@ class Circle:
         _vector3(self, "center")
         _number(self, "frequency", positive=True)
 
-    @property
-    def period(self) -> float:
-        """``1 / f`` [s]."""
-        return 1.0 / self.frequency
-
-    @property
-    def duration(self) -> None:
-        """Defined for every ``t``."""
-        return None
-
     def evaluate(self, t: ArrayLike) -> PVA:
         """Position [m], velocity [m/s] and acceleration [m/s²], each (N, 3), at ``t`` (N,) [s].
 
@@ -181,7 +187,7 @@ class Circle:
 
 
 @dataclass(frozen=True)
-class Figure8:
+class Figure8(_Periodic):
     """The thesis's "number 8" (Fig. 5.28 lines 2-3, Fig. 5.29), a lemniscate of Gerono.
 
     ``x = cx + (A/2) sin(2φ)``, ``y = cy + A sin(φ)``, ``z = cz``, ``φ = 2π f t``: the
@@ -214,16 +220,6 @@ class Figure8:
         _vector3(self, "center")
         _number(self, "frequency", positive=True)
 
-    @property
-    def period(self) -> float:
-        """``1 / f`` [s]."""
-        return 1.0 / self.frequency
-
-    @property
-    def duration(self) -> None:
-        """Defined for every ``t``."""
-        return None
-
     def evaluate(self, t: ArrayLike) -> PVA:
         """Position [m], velocity [m/s] and acceleration [m/s²], each (N, 3), at ``t`` (N,) [s].
 
@@ -246,7 +242,7 @@ class Figure8:
 
 
 @dataclass(frozen=True)
-class Rose:
+class Rose(_Periodic):
     """The thesis's rose (Fig. 5.28 lines 6-8), smoothed where it meets the centre.
 
     The thesis writes ``r = 5 √|2 sin 5t|``, ``x = r cos t``, ``y = r sin t`` [in]: ten
@@ -301,16 +297,6 @@ class Rose:
         _vector3(self, "center")
         _number(self, "frequency", positive=True)
         _number(self, "delta", positive=True)
-
-    @property
-    def period(self) -> float:
-        """``1 / f`` [s]."""
-        return 1.0 / self.frequency
-
-    @property
-    def duration(self) -> None:
-        """Defined for every ``t``."""
-        return None
 
     def radius(self, u: ArrayLike) -> PVA:
         """``A ρ(u)`` and its first two derivatives with respect to ``u`` [m]."""
