@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import tempfile
 from pathlib import Path
 
 import numba
@@ -22,15 +23,24 @@ import numba
 def _cache_dir() -> str:
     package = Path(__file__).resolve().parent
     digest = hashlib.sha256()
-    for path in sorted(package.rglob("*.py")):
-        text = path.read_bytes()
-        if b"_jit import" in text or path.name == "_jit.py":
-            digest.update(path.relative_to(package).as_posix().encode())
+    for source in sorted(package.rglob("*.py")):
+        text = source.read_bytes()
+        if b"_jit import" in text or source.name == "_jit.py":
+            digest.update(source.relative_to(package).as_posix().encode())
             digest.update(text)
     root = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(
         os.environ.get("XDG_CACHE_HOME", os.path.join(Path.home(), ".cache")), "deltarobot", "numba"
     )
-    return os.path.join(root, f"{numba.__version__}-{digest.hexdigest()[:16]}")
+    path = os.path.join(root, f"{numba.__version__}-{digest.hexdigest()[:16]}")
+    try:
+        os.makedirs(path, exist_ok=True)
+        probe = os.path.join(path, f".write-test-{os.getpid()}")
+        with open(probe, "w"):
+            pass
+        os.remove(probe)
+    except OSError:  # an unwritable home: cache in the temporary folder instead
+        path = os.path.join(tempfile.gettempdir(), "deltarobot-numba", os.path.basename(path))
+    return path
 
 
 numba.config.CACHE_DIR = _cache_dir()
