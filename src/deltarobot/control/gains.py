@@ -189,9 +189,9 @@ class CSMCGains:
         A gain is outside its range (the message names it).
     """
 
-    lam: Vec3Like = 20.0
-    k_pd: Vec3Like = 5.0
-    k_s: Vec3Like = 2.0
+    lam: Vec3Like = 170.0
+    k_pd: Vec3Like = 5.25
+    k_s: Vec3Like = 0.885
     switching: Switching = field(default_factory=lambda: Switching.arctan(100.0))
 
     def __post_init__(self) -> None:
@@ -269,7 +269,7 @@ class RNFTSMCGains(_NFTSMSwitching):
         Known bound ``|D1| <= b0 + b1 |q| + b2 |q̇|²`` on the lumped uncertainty
         expressed as an acceleration (eq. 4.6).
     switching : Switching
-        φ on s; default ``tanh(s / 0.002)``.
+        φ on s; default ``tanh(s / 0.001)``.
     e2_switching : Switching or None
         φ2 on e2 in the equivalent control; ``None`` (default) uses ``switching``, as
         §5.8 writes ``tanh(e2/ε)`` there. ``Switching.sign()`` gives eq. 4.28 exactly.
@@ -284,12 +284,12 @@ class RNFTSMCGains(_NFTSMSwitching):
     beta: float = 1.8
     k1: float = 9.0
     k2: float = 1.0
-    k: float = 1000.0
-    eta: float = 1.3
+    k: float = 320.0
+    eta: float = 40.0
     b0: float = 9.5
     b1: float = 2.2
     b2: float = 2.8
-    switching: Switching = field(default_factory=lambda: Switching.tanh(0.002))
+    switching: Switching = field(default_factory=lambda: Switching.tanh(1e-3))
     e2_switching: Switching | None = None
 
     def __post_init__(self) -> None:
@@ -331,13 +331,13 @@ class ANFTSMCGains(_NFTSMSwitching):
     beta: float = 1.8
     k1: float = 9.0
     k2: float = 1.0
-    k: float = 1000.0
+    k: float = 320.0
     eta: float = 40.0
     lambda0: float = 1.0
     lambda1: float = 1.0
     lambda2: float = 1.0
     b_hat0: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    switching: Switching = field(default_factory=lambda: Switching.tanh(0.002))
+    switching: Switching = field(default_factory=lambda: Switching.tanh(1e-3))
     e2_switching: Switching | None = None
 
     def __post_init__(self) -> None:
@@ -423,7 +423,7 @@ CSMC_THESIS = CSMCGains(
 #: payload 0-0.5 kg, disturbance phases ±π; docs/controllers.md): Λ = 169, K_pd = 5.25,
 #: K_s = 0.885 with arctan(100 s). Tuned on the 1 kHz sampled loop, where a sharp CSMC
 #: chatters (the former Λ = 20, K_s = 2 start: 3,300 N m/s), it is smooth in both modes.
-CSMC_DEFAULT = CSMCGains(lam=170.0, k_pd=5.25, k_s=0.885, switching=Switching.arctan(100.0))
+CSMC_DEFAULT = CSMCGains()  # the class defaults are this tuned set
 
 #: §5.8 / appendix E gains (α = 2, β = 1.8, η = 1.3, k1 = 9, k2 = 1, k = 250,
 #: λ = 0.01, b̂(0) = 0) with tanh(·/ε); ε = 0.01 is our choice (the thesis gives none).
@@ -446,15 +446,11 @@ ANFTSMC_THESIS = ANFTSMCGains(
 #: budget as CSMC): k = 316, η = 38.7, ε = 9.96e-4, rounded; λ = 1. Tuned on the sampled
 #: loop: the gains tuned on the continuous one (k = 165, η = 84, ε = 7.6e-4, joint RMS
 #: 9e-5 rad) chatter at 11,000 N m/s when sampled at 1 kHz.
-ANFTSMC_DEFAULT = ANFTSMCGains(
-    k=320.0, eta=40.0, lambda0=1.0, lambda1=1.0, lambda2=1.0, switching=Switching.tanh(1e-3)
-)
+ANFTSMC_DEFAULT = ANFTSMCGains()  # the class defaults are this tuned set
 
 #: RNFTSMC with the bounds commented out in appendix E (b0 = 9.5, b1 = 2.2, b2 = 2.8)
 #: and the default ANFTSMC's k, η and ε.
-RNFTSMC_DEFAULT = RNFTSMCGains(
-    k=320.0, eta=40.0, b0=9.5, b1=2.2, b2=2.8, switching=Switching.tanh(1e-3)
-)
+RNFTSMC_DEFAULT = RNFTSMCGains()  # the class defaults
 
 #: PD with gravity compensation [N m/rad], [N m s/rad]: ω ≈ 36 rad/s, ζ ≈ 1 on ~0.08 kg m².
 PD_DEFAULT = PDGains(kp=100.0, kd=6.0)
