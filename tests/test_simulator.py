@@ -70,12 +70,20 @@ def test_generic_path_matches_compiled_with_every_loop_feature():
     np.testing.assert_array_equal(fast.tau[1::2], fast.tau[0:-1:2])
 
 
-def test_generic_path_refuses_the_sensor_chain(short):
+def test_generic_path_has_the_sensor_chain_of_the_compiled_path(short):
+    """Noise, quantisation and delay come from the same kernel and the same seeded
+    generator on both paths, so the runs agree as closely as without them."""
     sc = dataclasses.replace(
-        short, mode=ControlMode.SAMPLED, sensor=dr.scenarios.Sensor(noise_q=1e-4)
-    )
-    with pytest.raises(ScenarioError, match="sensor"):
-        simulate(dataclasses.replace(sc, controller=PythonController(sc.controller)))
+        short,
+        mode=ControlMode.SAMPLED,
+        sensor=dr.scenarios.Sensor(noise_q=1e-5, noise_dq=1e-3, counts_per_rev=2**16, delay=1e-3),
+    ).with_controller("anftsmc", switching={"kind": "tanh", "parameter": 0.02})
+    fast = simulate(sc)
+    slow = simulate(dataclasses.replace(sc, controller=PythonController(sc.controller)))
+    np.testing.assert_allclose(slow.q, fast.q, atol=1e-10)
+    np.testing.assert_allclose(slow.tau, fast.tau, atol=1e-7)
+    clean = simulate(dataclasses.replace(sc, sensor=dr.scenarios.Sensor()))
+    assert np.abs(clean.tau - fast.tau).max() > 1e-3  # the chain really acts
 
 
 def test_sensor_chain_seeded_quantised_and_delayed(short):

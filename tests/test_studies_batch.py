@@ -10,9 +10,9 @@ import pytest
 import deltarobot as dr
 from deltarobot.scenarios import load_scenario
 from deltarobot.sim import simulate
-from deltarobot.sim.simulator import disturbance_table, half_step_reference
+from deltarobot.sim.spec import disturbance_table, half_step_reference
 from deltarobot.studies import Job, StudyError, parse_vary, run_jobs, sample
-from deltarobot.studies.batch import batch_inputs
+from deltarobot.studies.batch import batch_spec
 from deltarobot.studies.runner import METRIC_COLUMNS, metric_values
 
 
@@ -49,7 +49,7 @@ def test_initial_error_and_phase_offsets_enter_the_loop_inputs():
     specs = parse_vary(["initial_error=0.01", "disturbance_phase=pi"])
     samples = [sample(base, specs, 3, i) for i in range(2)]
     jobs = [Job(s.index, s.scenario) for s in samples]
-    bi = batch_inputs(jobs)
+    bi = batch_spec(jobs)
     q0 = half_step_reference(base).q[0]
     table = disturbance_table(base)
     for i, s in enumerate(samples):

@@ -13,9 +13,9 @@ from .. import control, trajectories
 from ..errors import ScenarioError
 from ..metrics import T_STEADY
 from ..report.tables import metrics_rows, precision_claims, text_table
-from ..scenarios import ControlMode, PlantKind, Scenario, builtin_names, load_scenario
+from ..scenarios import PlantKind, Scenario, builtin_names, load_scenario
 from ..sim import simulate
-from ..sim.simulator import effective_scenario
+from ..sim.spec import loop_timing
 
 
 def add_scenario_options(p: argparse.ArgumentParser) -> None:
@@ -88,18 +88,18 @@ def _run(args: argparse.Namespace) -> int:
     sc = scenario_from_args(args)
     if args.controller:
         sc = sc.with_controller(args.controller)
-    run = effective_scenario(sc)
+    timing = loop_timing(sc)
     control_text = (
-        f"sampled at {1e3 * run.control_period:g} ms"
-        if run.mode is ControlMode.SAMPLED
-        else "continuous control"
+        f"sampled at {1e3 * timing.control_period:g} ms" if timing.sampled else "continuous control"
     )
     print(
         f"deltarobot run: {sc.name}, controller {sc.controller_name}, plant {sc.plant.value}, "
-        f"{control_text}, {sc.duration:g} s at dt = {run.dt:g} s"
+        f"{control_text}, {sc.duration:g} s at dt = {timing.step:g} s"
     )
 
     result = simulate(sc)
+    for note in result.info["notes"]:
+        print(f"  note: {note}")
     out = Path(args.out) if args.out else default_out(sc, sc.controller_name)
     save_run(result, sc, out)
     header, rows = metrics_rows({sc.controller_name: result.metrics})

@@ -1,4 +1,14 @@
-"""The compiled simulation loop: plant, controller model, controller and RK4 in one kernel.
+"""The compiled simulation loop and the kernels every path of the loop shares.
+
+Each kernel takes the run's :class:`~deltarobot.sim.records.LoopSpec` and its
+:class:`~deltarobot.sim.records.Scratch`; the paths differ only in what they drive:
+
+* :func:`run_one` / :func:`run_batch`: the whole loop in one kernel (built-in
+  controller, analytic plant), a batch in parallel over its runs;
+* the generic path (:mod:`deltarobot.sim._generic`) calls :func:`measure`,
+  :func:`plant_acceleration` and the kinematics from Python around a Python controller;
+* the stepping path (:mod:`deltarobot.sim._stepping`) calls :func:`measure` and
+  :func:`controller_step` around MuJoCo.
 
 Time grid: ``N`` steps of ``h``. References come precomputed on the half-step grid,
 index ``2k`` at ``t_k`` and ``2k + 1`` at ``t_k + h/2`` (arrays ``(2N + 1, 3)``), so the
@@ -8,14 +18,14 @@ needs no per-run time series as input.
 
 The controller runs in one of two ways, both as the thesis needs them:
 
-* ``CONTINUOUS``: the control law and its internal-state derivative are evaluated at
+* continuous: the control law and its internal-state derivative are evaluated at
   every RK4 stage and the states ``z`` are integrated with the plant (what Simulink's
   ode4 does with continuous blocks);
-* ``SAMPLED``: the law is evaluated every ``ratio`` steps on the (optionally noisy,
+* sampled: the law is evaluated every ``ratio`` steps on the (optionally noisy,
   quantised, delayed) measurement, the torque is held (zero-order hold) and ``z`` is
   advanced by forward Euler over the control period, as a digital drive does.
 
-The kernel returns a status (0 ok, a kinematics status of ``_kinematics_kernels``, or
+The loop returns a status (0 ok, a kinematics status of ``_kinematics_kernels``, or
 ``DIVERGED`` for a non-finite or runaway state) and the step at which it stopped.
 """
 
@@ -26,23 +36,30 @@ import math
 import numpy as np
 
 from .._jit import njit, njit_kernel, njit_parallel, prange
-from .._kinematics_kernels import N_WORK, W_U, W_W, kinematic_state
+from .._kinematics_kernels import kinematic_state
 from ..control._kernels import control_law
 from ..dynamics._kernels import N_PARAMS, P_K_BB, P_MG_PLATFORM, model_terms, terms_from_kinematics
 from ..dynamics.friction import N_FRICTION_PARAMS, friction_torque
 from ..kinematics import DIRECT_SINGULARITY_TOL
+from .records import (
+    DIVERGED,
+    MAX_RATE,
+    R_DELAY,
+    R_FRICTION,
+    R_NOISE_DQ,
+    R_NOISE_Q,
+    R_PAYLOAD_DUTY,
+    R_PAYLOAD_MASS,
+    R_PAYLOAD_PERIOD,
+    R_PAYLOAD_PHASE,
+    R_QUANTUM,
+    R_SEED,
+    LoopSpec,
+    Outputs,
+    new_scratch,
+)
 
-CONTINUOUS = 0
-SAMPLED = 1
-DIVERGED = 100
-MAX_RATE = 1.0e3  # rad/s: a joint faster than this is a runaway, not a robot
 SING_TOL = DIRECT_SINGULARITY_TOL
-
-# per-run scalar settings, a float vector so batches can vary them
-R_PAYLOAD_MASS, R_PAYLOAD_PERIOD, R_PAYLOAD_DUTY, R_PAYLOAD_PHASE = 0, 1, 2, 3
-R_NOISE_Q, R_NOISE_DQ, R_QUANTUM, R_DELAY, R_SEED = 4, 5, 6, 7, 8
-R_FRICTION = 9  # then N_FRICTION_PARAMS entries: the plant's joint friction (zeros: none)
-N_RUN = R_FRICTION + N_FRICTION_PARAMS
 
 
 @njit_kernel
@@ -96,27 +113,8 @@ def _saturate(tau, tlim):
 
 
 @njit_kernel
-def controller_step(
-    geom, cparams, frozen, fixed, kind, gains, tlim, t, q, dq, qd, dqd, ddqd, z, zdot, tau, s,
-    kin, p, jac, jdot, m0, c0, g0
-):
-    """The control law at a measured state, from the controller's model (configuration
-    dependent, or frozen in ``fixed``), saturated to ±tlim; returns a status."""
-    if frozen:
-        control_law(
-            kind, gains, t, q, dq, qd, dqd, ddqd, z, fixed[0], fixed[1], fixed[2, 0], tau, zdot, s
-        )
-    else:
-        st = model_terms(geom, cparams, q, dq, kin, p, jac, jdot, m0, c0, g0, SING_TOL)
-        if st != 0:
-            return st
-        control_law(kind, gains, t, q, dq, qd, dqd, ddqd, z, m0, c0, g0, tau, zdot, s)
-    _saturate(tau, tlim)
-    return 0
-
-
-@njit_kernel
-def _finite(x):
+def finite_state(x):
+    """Whether ``[q, q̇, z]`` is finite with every joint rate below ``MAX_RATE``."""
     for i in range(x.shape[0]):
         if not math.isfinite(x[i]):
             return False
@@ -127,115 +125,165 @@ def _finite(x):
 
 
 @njit
-def run_one(
-    geom, pparams, cparams, frozen, fixed, kind, gains, nz, tlim, run, dist, x0, h, n_steps,
-    mode, ratio, q_ref, dq_ref, ddq_ref, out_x, out_tau, out_s, out_p
-):
-    """Simulate one closed loop; returns ``(status, last_good_step)``.
-
-    Parameters
-    ----------
-    geom : (4,) [m]; pparams, cparams : (N_PARAMS,) plant and controller-model coefficients;
-    frozen : bool, use ``fixed = [M0, C0, [G0, 0, 0]]`` (3, 3, 3) instead of ``cparams``;
-    kind : int controller code; gains : (G,); nz : number of controller states;
-    tlim : torque limit [N m]; run : (N_RUN,) per-run settings; dist : (3, K, 3);
-    x0 : (6 + nz,) initial ``[q, q̇, z]``; h : step [s]; n_steps : N;
-    mode : CONTINUOUS or SAMPLED; ratio : control period in steps (SAMPLED);
-    q_ref, dq_ref, ddq_ref : (2N + 1, 3) on the half-step grid;
-    out_x : (N + 1, 6 + nz); out_tau, out_s, out_p : (N + 1, 3) torque [N m], sliding
-    variable, platform position [m] (rows past a failure are left untouched).
-    """
-    n = 6 + nz
-    # scratch, allocated once; views are taken here, never inside the step
-    kin = np.empty((N_WORK, 3, 3))
-    u = kin[W_U]
-    w = kin[W_W]
-    p = np.empty(3)
-    jac = np.empty((3, 3))
-    jdot = np.empty((3, 3))
-    m = np.empty((3, 3))
-    c = np.empty((3, 3))
-    g = np.empty(3)
-    m0 = np.empty((3, 3))
-    c0 = np.empty((3, 3))
-    g0 = np.empty(3)
-    fm = fixed[0].copy()
-    fc = fixed[1].copy()
-    fg = fixed[2, 0].copy()
-    rhs = np.empty(3)
-    acc = np.empty(3)
-    td = np.empty(3)
-    pp = np.empty(N_PARAMS)
-    q = np.empty(3)
-    dq = np.empty(3)
-    qd = np.empty(3)
-    dqd = np.empty(3)
-    ddqd = np.empty(3)
-    z = np.empty(nz)
-    zdot = np.zeros(nz)
-    x = x0.copy()
-    xt = np.empty(n)
-    tau = np.zeros(3)
-    s = np.zeros(3)
-    s_stage = np.zeros(3)
-    tau_stage = np.zeros(3)
-    continuous = mode == CONTINUOUS
-    # sampled-control measurement chain
-    n_samples = n_steps // ratio + 2
-    meas = np.zeros((n_samples, 6))
-    delay = int(run[R_DELAY])
-    quantum = run[R_QUANTUM]
-    noisy = run[R_NOISE_Q] > 0.0 or run[R_NOISE_DQ] > 0.0
-    if noisy:
-        # numba's legacy generator is per thread, so seeding per run is reproducible in prange
+def seed_noise(spec):
+    """Seed the sensor noise of the run (numba's generator is per thread, so this is
+    reproducible inside ``prange``); a run without noise draws nothing."""
+    run = spec.run
+    if run[R_NOISE_Q] > 0.0 or run[R_NOISE_DQ] > 0.0:
         np.random.seed(int(run[R_SEED]))  # noqa: NPY002
-    fric = run[R_FRICTION : R_FRICTION + N_FRICTION_PARAMS]
-    has_friction = False
+
+
+@njit_kernel
+def measure(spec, w, k, x):
+    """The sensor chain at control sample ``k // ratio``: the noisy, quantised reading of
+    the true ``x[0:6] = [q, q̇]`` is stored, and the reading ``delay`` samples old (the
+    first one before that) is loaded into ``w.q``, ``w.dq``."""
+    run = spec.run
+    j = k // spec.ratio
+    noise_q = run[R_NOISE_Q]
+    noise_dq = run[R_NOISE_DQ]
+    noisy = noise_q > 0.0 or noise_dq > 0.0
+    quantum = run[R_QUANTUM]
+    for i in range(3):
+        qm = x[i]
+        dqm = x[3 + i]
+        if noisy:
+            qm += noise_q * np.random.standard_normal()  # noqa: NPY002
+            dqm += noise_dq * np.random.standard_normal()  # noqa: NPY002
+        if quantum > 0.0:
+            qm = quantum * math.floor(qm / quantum + 0.5)
+        w.meas[j, i] = qm
+        w.meas[j, 3 + i] = dqm
+    delay = int(run[R_DELAY])
+    jd = j - delay if j >= delay else 0
+    for i in range(3):
+        w.q[i] = w.meas[jd, i]
+        w.dq[i] = w.meas[jd, 3 + i]
+
+
+@njit_kernel
+def _load_reference(spec, w, ri):
+    for i in range(3):
+        w.qd[i] = spec.q_ref[ri, i]
+        w.dqd[i] = spec.dq_ref[ri, i]
+        w.ddqd[i] = spec.ddq_ref[ri, i]
+
+
+@njit_kernel
+def controller_step(spec, w, t, ri):
+    """The control law at the measured state ``w.q``, ``w.dq``, ``w.z`` and the reference
+    of half-step index ``ri``, from the controller's model (configuration dependent,
+    or frozen), saturated; into ``w.tau``, ``w.zdot``, ``w.s``. Returns a status."""
+    _load_reference(spec, w, ri)
+    if spec.frozen:
+        control_law(
+            spec.kind, spec.gains, t, w.q, w.dq, w.qd, w.dqd, w.ddqd, w.z, w.fm, w.fc, w.fg,
+            w.tau, w.zdot, w.s,
+        )  # fmt: skip
+    else:
+        st = model_terms(
+            spec.geom, spec.model_params, w.q, w.dq, w.kin, w.p, w.jac, w.jdot, w.m0, w.c0,
+            w.g0, SING_TOL,
+        )  # fmt: skip
+        if st != 0:
+            return st
+        control_law(
+            spec.kind, spec.gains, t, w.q, w.dq, w.qd, w.dqd, w.ddqd, w.z, w.m0, w.c0, w.g0,
+            w.tau, w.zdot, w.s,
+        )  # fmt: skip
+    _saturate(w.tau, spec.torque_limit)
+    return 0
+
+
+@njit_kernel
+def _stage_control(spec, w, t, ri):
+    """The continuous law at an RK4 stage, sharing the plant's kinematics already in
+    ``w`` (same geometry); into ``w.tau_stage``, ``w.zdot``, ``w.s_stage``."""
+    _load_reference(spec, w, ri)
+    if spec.frozen:
+        control_law(
+            spec.kind, spec.gains, t, w.q, w.dq, w.qd, w.dqd, w.ddqd, w.z, w.fm, w.fc, w.fg,
+            w.tau_stage, w.zdot, w.s_stage,
+        )  # fmt: skip
+    else:
+        terms_from_kinematics(
+            spec.model_params, spec.geom[2], w.q, w.dq, w.u, w.w, w.jac, w.jdot, w.m0, w.c0,
+            w.g0,
+        )  # fmt: skip
+        control_law(
+            spec.kind, spec.gains, t, w.q, w.dq, w.qd, w.dqd, w.ddqd, w.z, w.m0, w.c0, w.g0,
+            w.tau_stage, w.zdot, w.s_stage,
+        )  # fmt: skip
+    _saturate(w.tau_stage, spec.torque_limit)
+
+
+@njit_kernel
+def plant_acceleration(spec, w, t):
+    """``w.acc`` = the plant's θ̈ at ``(w.q, w.dq)`` under ``w.tau_stage`` at time ``t``:
+    payload, disturbance and friction included, from the kinematics already in ``w``.
+    Returns False when the mass matrix is not positive definite."""
+    extra = payload_mass(spec.run, t)
+    for i in range(N_PARAMS):
+        w.pp[i] = spec.plant_params[i]
+    w.pp[P_K_BB] += extra
+    w.pp[P_MG_PLATFORM] += extra
+    terms_from_kinematics(
+        w.pp, spec.geom[2], w.q, w.dq, w.u, w.w, w.jac, w.jdot, w.m, w.c, w.g
+    )
+    disturbance(spec.dist, t, w.td)
+    fric = spec.run[R_FRICTION : R_FRICTION + N_FRICTION_PARAMS]
     for i in range(N_FRICTION_PARAMS):
         if fric[i] != 0.0:
-            has_friction = True
-    fr = np.zeros(3)
-    kbuf = np.zeros((4, n))
+            friction_torque(fric, w.q, w.dq, w.fr)
+            for j in range(3):
+                w.td[j] -= w.fr[j]
+            break
+    c, dq = w.c, w.dq
+    for i in range(3):
+        w.rhs[i] = (
+            w.tau_stage[i]
+            + w.td[i]
+            - w.g[i]
+            - (c[i, 0] * dq[0] + c[i, 1] * dq[1] + c[i, 2] * dq[2])
+        )
+    return _solve_spd(w.m, w.rhs, w.acc)
+
+
+@njit
+def run_one(spec, out):
+    """Simulate one closed loop into ``out`` (:class:`Outputs`); returns
+    ``(status, last_good_step)``."""
+    w = new_scratch(spec)
+    h = spec.h
+    n_steps = spec.n_steps
+    ratio = spec.ratio
+    nz = spec.nz
+    n = 6 + nz
+    # the arrays of the hot loop as locals: taking a field of a record inside the loop
+    # costs a reference count each time in a kernel with numba's runtime
+    x, xt, kbuf = w.x, w.xt, w.kbuf
+    q, dq, z, zdot, acc, p = w.q, w.dq, w.z, w.zdot, w.acc, w.p
+    tau, s, tau_stage, s_stage = w.tau, w.s, w.tau_stage, w.s_stage
+    out_x, out_tau, out_s, out_p = out.x, out.tau, out.s, out.p
+    geom, kin, jac, jdot = spec.geom, w.kin, w.jac, w.jdot
+    seed_noise(spec)
     stage_dt = (0.0, 0.5 * h, 0.5 * h, h)
     stage_ref = (0, 1, 1, 2)
-    rf = geom[2]
     out_x[0, :] = x
     for k in range(n_steps + 1):
         t = k * h
-        if not continuous and k % ratio == 0:
-            j = k // ratio
-            for i in range(3):
-                qm = x[i]
-                dqm = x[3 + i]
-                if noisy:
-                    qm += run[R_NOISE_Q] * np.random.standard_normal()  # noqa: NPY002
-                    dqm += run[R_NOISE_DQ] * np.random.standard_normal()  # noqa: NPY002
-                if quantum > 0.0:
-                    qm = quantum * math.floor(qm / quantum + 0.5)
-                meas[j, i] = qm
-                meas[j, 3 + i] = dqm
-            jd = j - delay if j >= delay else 0
-            for i in range(3):
-                q[i] = meas[jd, i]
-                dq[i] = meas[jd, 3 + i]
-                qd[i] = q_ref[2 * k, i]
-                dqd[i] = dq_ref[2 * k, i]
-                ddqd[i] = ddq_ref[2 * k, i]
+        if spec.sampled and k % ratio == 0:
+            measure(spec, w, k, x)
             for i in range(nz):
                 z[i] = x[6 + i]
-            st = controller_step(
-                geom, cparams, frozen, fixed, kind, gains, tlim, t, q, dq, qd, dqd, ddqd, z,
-                zdot, tau, s, kin, p, jac, jdot, m0, c0, g0
-            )
+            st = controller_step(spec, w, t, 2 * k)
             if st != 0:
                 return st, k
             for i in range(nz):
                 x[6 + i] += ratio * h * zdot[i]
-        # the four RK4 stages, written out here rather than in a function: a call with
-        # thirty array arguments costs more than the stage's arithmetic
+        # the four RK4 stages, written out here: a stage is a few calls of kernels
         for stg in range(4):
             ts = t + stage_dt[stg]
-            ri = 2 * k + stage_ref[stg]
             if stg == 0:
                 for i in range(n):
                     xt[i] = x[i]
@@ -250,54 +298,20 @@ def run_one(
             st = kinematic_state(geom, q, dq, kin, p, jac, jdot, SING_TOL)
             if st != 0:
                 return st, k
-            if continuous:
+            if spec.sampled:
                 for i in range(3):
-                    qd[i] = q_ref[ri, i]
-                    dqd[i] = dq_ref[ri, i]
-                    ddqd[i] = ddq_ref[ri, i]
-                # controller's model and plant share the kinematics (same geometry)
-                if frozen:
-                    control_law(
-                        kind, gains, ts, q, dq, qd, dqd, ddqd, z, fm, fc, fg, tau_stage, zdot,
-                        s_stage
-                    )
-                else:
-                    terms_from_kinematics(cparams, rf, q, dq, u, w, jac, jdot, m0, c0, g0)
-                    control_law(
-                        kind, gains, ts, q, dq, qd, dqd, ddqd, z, m0, c0, g0, tau_stage, zdot,
-                        s_stage
-                    )
-                _saturate(tau_stage, tlim)
+                    tau_stage[i] = tau[i]
+                for i in range(nz):
+                    kbuf[stg, 6 + i] = 0.0
+            else:
+                _stage_control(spec, w, ts, 2 * k + stage_ref[stg])
                 for i in range(nz):
                     kbuf[stg, 6 + i] = zdot[i]
                 if stg == 0:
                     for i in range(3):
                         tau[i] = tau_stage[i]
                         s[i] = s_stage[i]
-            else:
-                for i in range(3):
-                    tau_stage[i] = tau[i]
-                for i in range(nz):
-                    kbuf[stg, 6 + i] = 0.0
-            extra = payload_mass(run, ts)
-            for i in range(N_PARAMS):
-                pp[i] = pparams[i]
-            pp[P_K_BB] += extra
-            pp[P_MG_PLATFORM] += extra
-            terms_from_kinematics(pp, rf, q, dq, u, w, jac, jdot, m, c, g)
-            disturbance(dist, ts, td)
-            if has_friction:
-                friction_torque(fric, q, dq, fr)
-                for i in range(3):
-                    td[i] -= fr[i]
-            for i in range(3):
-                rhs[i] = (
-                    tau_stage[i]
-                    + td[i]
-                    - g[i]
-                    - (c[i, 0] * dq[0] + c[i, 1] * dq[1] + c[i, 2] * dq[2])
-                )
-            if not _solve_spd(m, rhs, acc):
+            if not plant_acceleration(spec, w, ts):
                 return DIVERGED, k
             for i in range(3):
                 kbuf[stg, i] = dq[i]
@@ -313,28 +327,32 @@ def run_one(
             break
         for i in range(n):
             x[i] += h / 6.0 * (kbuf[0, i] + 2.0 * kbuf[1, i] + 2.0 * kbuf[2, i] + kbuf[3, i])
-        if not _finite(x):
-            return DIVERGED, k + 1
         for i in range(n):
             out_x[k + 1, i] = x[i]
+        if not finite_state(x):
+            return DIVERGED, k + 1
     return 0, n_steps
 
 
-@njit_parallel
-def run_batch(
-    geom, pparams, cparams, frozen, fixed, kind, gains, nz, tlim, run, dist, x0, h, n_steps,
-    mode, ratio, q_ref, dq_ref, ddq_ref, out_x, out_tau, out_s, out_p, status, last_step
-):
-    """``run_one`` for a batch, in parallel over its first axis.
+@njit
+def run_of(batch, b):
+    """Run ``b`` of a batch record: its own row of every per-run field."""
+    return LoopSpec(
+        batch.geom, batch.plant_params[b], batch.model_params[b], batch.frozen, batch.fixed,
+        batch.kind, batch.gains[b], batch.nz, batch.torque_limit, batch.run[b], batch.dist[b],
+        batch.x0[b], batch.h, batch.n_steps, batch.sampled, batch.ratio, batch.q_ref,
+        batch.dq_ref, batch.ddq_ref,
+    )  # fmt: skip
 
-    Per-run inputs carry a leading batch axis: pparams, cparams (B, N_PARAMS), gains (B, G),
-    run (B, N_RUN), dist (B, 3, K, 3), x0 (B, 6 + nz); outputs likewise.
-    """
-    for b in prange(pparams.shape[0]):
+
+@njit_parallel
+def run_batch(batch, out, status, last_step):
+    """:func:`run_one` for every run of ``batch`` (per-run fields with a leading run
+    axis, see ``records.PER_RUN``), in parallel; ``out`` likewise, status and last step
+    (B,) int64."""
+    for b in prange(batch.x0.shape[0]):
         st, last = run_one(
-            geom, pparams[b], cparams[b], frozen, fixed, kind, gains[b], nz, tlim, run[b],
-            dist[b], x0[b], h, n_steps, mode, ratio, q_ref, dq_ref, ddq_ref, out_x[b],
-            out_tau[b], out_s[b], out_p[b]
+            run_of(batch, b), Outputs(out.x[b], out.tau[b], out.s[b], out.p[b])
         )
         status[b] = st
         last_step[b] = last

@@ -1,169 +1,105 @@
-"""The generic (slower) path: the same algorithm as the compiled loop, in Python.
+"""The generic (slower) path: the compiled loop's algorithm driven from Python.
 
 It runs any object that satisfies :class:`deltarobot.control.Controller`, such as a
-controller a user wrote in plain Python. The plant and the controller's model still
-use the compiled kernels (each called from Python, a few µs per call); the
-controller is called with ``(t, q, dq, ref, z, (M0, C0, G0))``.
+controller a user wrote in plain Python. The measurement chain, the plant and the
+controller's model are the compiled loop's kernels on the same
+:class:`~deltarobot.sim.records.LoopSpec` (each called from Python, a few µs per
+call); the controller is called with ``(t, q, dq, ref, z, (M0, C0, G0))``.
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 import numpy as np
 from numpy.typing import NDArray
 
-from .._kinematics_kernels import N_WORK
-from ..control import ReferenceSample
-from ..dynamics._kernels import P_K_BB, P_MG_PLATFORM, model_terms
-from ..dynamics.friction import friction_torque
-from ..errors import ScenarioError
-from ..scenarios import ControlMode, Scenario
+from .._kinematics_kernels import kinematic_state
+from ..control import Controller, ReferenceSample
+from ..dynamics._kernels import model_terms
 from . import _compiled as C
-
-if TYPE_CHECKING:
-    from .simulator import LoopInputs
+from .records import DIVERGED, LoopSpec, Outputs, new_scratch
 
 FloatArray = NDArray[np.float64]
 
 
-class _Model:
-    """Kernel terms for one coefficient vector, with its own scratch."""
+class LoopStopped(Exception):
+    """The loop stopped with a kinematics or divergence ``status`` at ``step``."""
 
-    def __init__(self, geom: FloatArray, params: FloatArray) -> None:
-        self.geom = geom
-        self.params = params.copy()
-        self.base = params.copy()
-        self.kin = np.empty((N_WORK, 3, 3))
-        self.p = np.empty(3)
-        self.jac = np.empty((3, 3))
-        self.jdot = np.empty((3, 3))
-
-    def terms(
-        self, q: FloatArray, dq: FloatArray
-    ) -> tuple[int, FloatArray, FloatArray, FloatArray]:
-        m = np.empty((3, 3))
-        c = np.empty((3, 3))
-        g = np.empty(3)
-        st = model_terms(
-            self.geom,
-            self.params,
-            q,
-            dq,
-            self.kin,
-            self.p,
-            self.jac,
-            self.jdot,
-            m,
-            c,
-            g,
-            C.SING_TOL,
-        )
-        return int(st), m, c, g
+    def __init__(self, status: int, step: int) -> None:
+        super().__init__(status, step)
+        self.status = status
+        self.step = step
 
 
-def run_generic(scenario: Scenario, inputs: LoopInputs) -> tuple[FloatArray, ...]:
-    """Simulate with a Python controller; returns ``(x, tau, s, p)`` as the compiled loop.
+def run_generic(spec: LoopSpec, ctrl: Controller, out: Outputs) -> None:
+    """Simulate ``spec`` with the Python controller ``ctrl`` into ``out``.
 
     Raises
     ------
-    SimulationDivergedError
-        As the compiled path.
+    LoopStopped
+        The loop stopped (status and step as the compiled loop reports them).
     """
-    from .simulator import diverged
-
-    ctrl = scenario.controller
-    if scenario.sensor.active:
-        raise ScenarioError(
-            "the generic (Python-controller) path does not model the [sensor] chain; run a "
-            "built-in controller or remove the [sensor] settings"
-        )
+    w = new_scratch(spec)
     sliding = getattr(ctrl, "sliding_variable", None)
-    nz = int(ctrl.n_states)
-    n = scenario.n_steps
-    h = scenario.dt
-    ref = inputs.reference
-    plant = _Model(inputs.geom, inputs.plant_params)
-    model = _Model(inputs.geom, inputs.model_params)
-    fixed = (inputs.fixed[0], inputs.fixed[1], inputs.fixed[2, 0])
-    td = np.empty(3)
-    fr = np.empty(3)
-    fric = inputs.run[C.R_FRICTION :]
-    s_now = np.zeros(3)  # sliding variable of the last control evaluation at a step
-    tlim = scenario.torque_limit
+    n, h, ratio, nz = spec.n_steps, spec.h, spec.ratio, spec.nz
+    tlim = spec.torque_limit
+    fixed = (w.fm, w.fc, w.fg)
+    state = {"k": 0}
 
-    def control(
-        t: float, q: FloatArray, dq: FloatArray, i: int, z: FloatArray
-    ) -> tuple[FloatArray, FloatArray]:
-        if inputs.frozen:
-            terms = fixed
-        else:
-            st, m0, c0, g0 = model.terms(q, dq)
+    def control(t: float, q: FloatArray, dq: FloatArray, i: int, z: FloatArray) -> FloatArray:
+        """τ at a measured state; ż into w.zdot, the sliding variable into w.s."""
+        terms = fixed
+        if not spec.frozen:
+            st = model_terms(
+                spec.geom, spec.model_params, q, dq, w.kin, w.p, w.jac, w.jdot, w.m0, w.c0,
+                w.g0, C.SING_TOL,
+            )  # fmt: skip
             if st:
-                raise _Stop(st)
-            terms = (m0, c0, g0)
-        sample = ReferenceSample(ref.q[i], ref.dq[i], ref.ddq[i])
+                raise LoopStopped(int(st), state["k"])
+            terms = (w.m0.copy(), w.c0.copy(), w.g0.copy())
+        sample = ReferenceSample(spec.q_ref[i], spec.dq_ref[i], spec.ddq_ref[i])
         tau = np.clip(np.asarray(ctrl.output(t, q, dq, sample, z, terms), dtype=float), -tlim, tlim)
-        zdot = np.asarray(ctrl.state_derivative(t, q, dq, sample, z, terms), dtype=float)
-        s_now[:] = q - ref.q[i] if sliding is None else sliding(t, q, dq, sample, z, terms)
-        return tau, zdot
+        w.zdot[:] = np.asarray(ctrl.state_derivative(t, q, dq, sample, z, terms), dtype=float)
+        w.s[:] = q - spec.q_ref[i] if sliding is None else sliding(t, q, dq, sample, z, terms)
+        return tau
 
-    def derivative(
-        t: float, x: FloatArray, i: int, tau: FloatArray | None
-    ) -> tuple[FloatArray, FloatArray]:
-        q, dq, z = x[0:3], x[3:6], x[6:]
-        if tau is None:
-            tau, zdot = control(t, q, dq, i, z)
+    def derivative(t: float, x: FloatArray, i: int, held: FloatArray | None) -> FloatArray:
+        """[q̇, q̈, ż] at the stage state ``x`` (the law evaluated there unless held)."""
+        if held is None:
+            w.tau_stage[:] = control(t, x[0:3].copy(), x[3:6].copy(), i, x[6:].copy())
+            zdot = w.zdot.copy()
         else:
+            w.tau_stage[:] = held
             zdot = np.zeros(nz)
-        extra = C.payload_mass(inputs.run, t)
-        plant.params[P_K_BB] = plant.base[P_K_BB] + extra
-        plant.params[P_MG_PLATFORM] = plant.base[P_MG_PLATFORM] + extra
-        st, m, c, g = plant.terms(q, dq)
+        w.q[:] = x[0:3]
+        w.dq[:] = x[3:6]
+        st = kinematic_state(spec.geom, w.q, w.dq, w.kin, w.p, w.jac, w.jdot, C.SING_TOL)
         if st:
-            raise _Stop(st)
-        C.disturbance(inputs.dist, t, td)
-        friction_torque(fric, q, dq, fr)
-        ddq = np.linalg.solve(m, tau + td - fr - c @ dq - g)
-        return np.concatenate([dq, ddq, zdot]), tau
+            raise LoopStopped(int(st), state["k"])
+        if not C.plant_acceleration(spec, w, t):
+            raise LoopStopped(DIVERGED, state["k"])
+        return np.concatenate([x[3:6], w.acc, zdot])
 
-    out_x = np.zeros((n + 1, 6 + nz))
-    out_tau = np.zeros((n + 1, 3))
-    out_s = np.zeros((n + 1, 3))
-    out_p = np.zeros((n + 1, 3))
-    x = inputs.x0.copy()
-    out_x[0] = x
-    continuous = scenario.mode is ControlMode.CONTINUOUS
-    ratio = scenario.control_ratio
+    C.seed_noise(spec)
+    x = spec.x0.copy()
+    out.x[0] = x
     held: FloatArray | None = None
-    k = 0
-    try:
-        for k in range(n + 1):
-            t = k * h
-            if not continuous and k % ratio == 0:
-                held, zdot = control(t, x[0:3], x[3:6], 2 * k, x[6:])
-                x[6:] += ratio * h * zdot
-            k1, tau = derivative(t, x, 2 * k, held)
-            out_tau[k] = tau
-            out_p[k] = plant.p
-            out_s[k] = s_now
-            if k == n:
-                break
-            k2, _ = derivative(t + h / 2, x + h / 2 * k1, 2 * k + 1, held)
-            k3, _ = derivative(t + h / 2, x + h / 2 * k2, 2 * k + 1, held)
-            k4, _ = derivative(t + h, x + h * k3, 2 * k + 2, held)
-            x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-            if not C._finite(x):
-                raise _Stop(C.DIVERGED, k + 1)
-            out_x[k + 1] = x
-    except _Stop as stop:
-        raise diverged(
-            scenario, stop.status, stop.step if stop.step is not None else k, x
-        ) from None
-    return out_x, out_tau, out_s, out_p
-
-
-class _Stop(Exception):
-    def __init__(self, status: int, step: int | None = None) -> None:
-        self.status = status
-        self.step = step
+    for k in range(n + 1):
+        state["k"] = k
+        t = k * h
+        if spec.sampled and k % ratio == 0:
+            C.measure(spec, w, k, x)
+            held = control(t, w.q.copy(), w.dq.copy(), 2 * k, x[6:].copy())
+            x[6:] += ratio * h * w.zdot
+        k1 = derivative(t, x, 2 * k, held)
+        out.tau[k] = w.tau_stage
+        out.p[k] = w.p
+        out.s[k] = w.s
+        if k == n:
+            break
+        k2 = derivative(t + h / 2, x + h / 2 * k1, 2 * k + 1, held)
+        k3 = derivative(t + h / 2, x + h / 2 * k2, 2 * k + 1, held)
+        k4 = derivative(t + h, x + h * k3, 2 * k + 2, held)
+        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        out.x[k + 1] = x
+        if not C.finite_state(x):
+            raise LoopStopped(DIVERGED, k + 1)

@@ -1,13 +1,12 @@
 """The batch engine: many closed loops at once on the compiled path, metrics per run.
 
-:func:`run_jobs` turns a list of :class:`Job` (a scenario plus the two inputs a scenario
-cannot hold: an initial joint error and disturbance phase offsets) into the arrays of
-:func:`deltarobot.sim._compiled.run_batch`, which runs them in parallel over all cores
+:func:`run_jobs` turns a list of :class:`Job` (one scenario each) into the batch record
+of :func:`deltarobot.sim._compiled.run_batch`, which runs them in parallel over all cores
 (``numba.prange``), and computes each run's metrics with :func:`deltarobot.metrics.compute`
 right after its chunk; the time series of a chunk, ``(B, N + 1, ...)`` arrays, are then
 dropped, so memory stays bounded by the chunk size.
 
-Each run's inputs come from :func:`deltarobot.sim.simulator.loop_inputs`, the same
+Each run's specification comes from :func:`deltarobot.sim.spec.build_spec`, the same
 function :func:`deltarobot.simulate` uses, so a batch run gives what ``simulate`` gives
 for the same scenario (tests check it).
 """
@@ -26,9 +25,10 @@ from ..control import CompiledController
 from ..metrics import Metrics
 from ..references import JointReference
 from ..robot import DeltaRobot
-from ..scenarios import ControlMode, PlantKind, Scenario
+from ..scenarios import PlantKind, Scenario
 from ..sim import _compiled as C
-from ..sim.simulator import diverged, half_step_reference, loop_inputs
+from ..sim.records import LoopSpec, new_outputs
+from ..sim.spec import build_spec, diverged, half_step_reference, stack_specs
 from ..trajectories import Trajectory
 from .errors import StudyError
 
@@ -156,39 +156,9 @@ def _check_shared(jobs: Sequence[Job]) -> Scenario:
     return first
 
 
-def _gain_vector(scenario: Scenario) -> FloatArray:
-    ctrl = scenario.controller
-    assert isinstance(ctrl, CompiledController)  # checked by check_batchable
-    return ctrl.gain_vector
-
-
-@dataclass(frozen=True)
-class BatchInputs:
-    """The arrays of one ``run_batch`` call (per-run arrays have a leading batch axis B).
-
-    ``x0`` (B, 6 + nz) holds the initial ``[q, q̇, z]`` with the jobs' initial errors
-    added; ``dist`` (B, 3, K, 3) the disturbance tables (amplitude [N m], ω [rad/s],
-    phase [rad]) with the jobs' phase offsets added, padded with zero amplitudes to
-    the largest K of the batch.
-    """
-
-    scenario: Scenario  # the first job's: the shared settings
-    reference: JointReference
-    geom: FloatArray
-    pparams: FloatArray
-    cparams: FloatArray
-    frozen: bool
-    fixed: FloatArray
-    kind: int
-    gains: FloatArray
-    nz: int
-    run: FloatArray
-    dist: FloatArray
-    x0: FloatArray
-
-
-def batch_inputs(jobs: Sequence[Job]) -> BatchInputs:
-    """Stack the loop inputs of ``jobs`` (each from ``loop_inputs``, as ``simulate`` does).
+def batch_spec(jobs: Sequence[Job]) -> LoopSpec:
+    """The batch record of ``jobs``: each run's :func:`~deltarobot.sim.spec.build_spec`
+    (as ``simulate`` builds it) stacked on a run axis.
 
     Raises
     ------
@@ -201,31 +171,7 @@ def batch_inputs(jobs: Sequence[Job]) -> BatchInputs:
         raise StudyError("a batch needs at least one run")
     first = _check_shared(jobs)
     ref = shared_reference(first)
-    ctrl0 = first.controller
-    assert isinstance(ctrl0, CompiledController)
-    b = len(jobs)
-    inputs = [loop_inputs(job.scenario, ref) for job in jobs]
-    k_max = max(li.dist.shape[1] for li in inputs)
-    dist = np.zeros((b, 3, k_max, 3))
-    x0 = np.stack([li.x0 for li in inputs])
-    for i, li in enumerate(inputs):
-        dist[i, :, : li.dist.shape[1], :] = li.dist
-    li0 = inputs[0]
-    return BatchInputs(
-        first,
-        ref,
-        li0.geom,
-        np.stack([li.plant_params for li in inputs]),
-        np.stack([li.model_params for li in inputs]),
-        li0.frozen,
-        li0.fixed,
-        ctrl0.kind,
-        np.stack([_gain_vector(job.scenario) for job in jobs]),
-        ctrl0.n_states,
-        np.stack([li.run for li in inputs]),
-        dist,
-        x0,
-    )
+    return stack_specs([build_spec(job.scenario, ref) for job in jobs])
 
 
 def run_jobs(jobs: Sequence[Job]) -> list[Outcome]:
@@ -253,43 +199,15 @@ def run_jobs(jobs: Sequence[Job]) -> list[Outcome]:
     """
     if not jobs:
         return []
-    bi = batch_inputs(jobs)
-    first, ref = bi.scenario, bi.reference
+    first = jobs[0].scenario
+    spec = batch_spec(jobs)
+    ref = shared_reference(first)
     b = len(jobs)
-    n = first.n_steps
-    out_x = np.zeros((b, n + 1, 6 + bi.nz))
-    out_tau = np.zeros((b, n + 1, 3))
-    out_s = np.zeros((b, n + 1, 3))
-    out_p = np.zeros((b, n + 1, 3))
+    n = spec.n_steps
+    out = new_outputs(n, spec.nz, batch=b)
     status = np.zeros(b, dtype=np.int64)
     last = np.zeros(b, dtype=np.int64)
-    C.run_batch(
-        bi.geom,
-        bi.pparams,
-        bi.cparams,
-        bi.frozen,
-        bi.fixed,
-        bi.kind,
-        bi.gains,
-        bi.nz,
-        first.torque_limit,
-        bi.run,
-        bi.dist,
-        bi.x0,
-        first.dt,
-        n,
-        0 if first.mode is ControlMode.CONTINUOUS else 1,
-        first.control_ratio,
-        ref.q,
-        ref.dq,
-        ref.ddq,
-        out_x,
-        out_tau,
-        out_s,
-        out_p,
-        status,
-        last,
-    )
+    C.run_batch(spec, out, status, last)
     t = ref.t[::2]
     q_ref = ref.q[::2]
     p_ref = ref.p[::2]
@@ -298,11 +216,10 @@ def run_jobs(jobs: Sequence[Job]) -> list[Outcome]:
         st = int(status[i])
         if st != OK:
             step = int(last[i])
-            err = diverged(job.scenario, st, step, out_x[i, min(step, n)])
-            outcomes.append(Outcome(job.index, st, str(err), None, step * first.dt))
+            err = diverged(job.scenario, st, step, out.x[i, min(step, n)], spec.h)
+            outcomes.append(Outcome(job.index, st, str(err), None, step * spec.h))
             continue
-        m = _metrics.compute(
-            t, out_x[i, :, 0:3], q_ref, out_x[i, :, 3:6], out_tau[i], out_p[i], p_ref
-        )
+        x = out.x[i]
+        m = _metrics.compute(t, x[:, 0:3], q_ref, x[:, 3:6], out.tau[i], out.p[i], p_ref)
         outcomes.append(Outcome(job.index, OK, "", m, first.duration))
     return outcomes

@@ -1,0 +1,196 @@
+"""The records the loop kernels take: the specification, the outputs, the work arrays.
+
+:class:`LoopSpec` holds everything constant over one run (built by
+:func:`deltarobot.sim.spec.build_spec`), :class:`Outputs` the logged time series, and
+:class:`Scratch` the work arrays a loop allocates once (:func:`new_scratch`): the
+model / data split of Pinocchio. Named tuples of arrays pass into ``njit`` kernels as
+one argument, also into those compiled without numba's runtime.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .._jit import njit
+from .._kinematics_kernels import N_WORK, W_U, W_W
+from ..dynamics._kernels import N_PARAMS
+from ..dynamics.friction import N_FRICTION_PARAMS
+
+FloatArray = NDArray[np.float64]
+
+#: loop status of a non-finite or runaway state (kinematics statuses are below it)
+DIVERGED = 100
+#: rad/s: a joint faster than this is a runaway, not a robot
+MAX_RATE = 1.0e3
+#: controller code of a controller written in Python (the generic path)
+PYTHON_CONTROLLER = -1
+
+# per-run scalar settings, a float vector so batches can vary them
+R_PAYLOAD_MASS, R_PAYLOAD_PERIOD, R_PAYLOAD_DUTY, R_PAYLOAD_PHASE = 0, 1, 2, 3
+R_NOISE_Q, R_NOISE_DQ, R_QUANTUM, R_DELAY, R_SEED = 4, 5, 6, 7, 8
+R_FRICTION = 9  # then N_FRICTION_PARAMS entries: the plant's joint friction (zeros: none)
+N_RUN = R_FRICTION + N_FRICTION_PARAMS
+
+
+class LoopSpec(NamedTuple):
+    """One closed loop, constant over the run (SI units).
+
+    Attributes
+    ----------
+    geom : (4,) ``[R, r, rf, re]`` [m]
+    plant_params, model_params : (N_PARAMS,) coefficients of the plant and of the
+        controller's model
+    frozen : bool, the controller uses ``fixed = [M0, C0, [G0, 0, 0]]`` (3, 3, 3)
+        instead of ``model_params``
+    kind : int, built-in controller code (``PYTHON_CONTROLLER`` for the generic path)
+    gains : (G,) gain vector of a built-in controller
+    nz : int, controller states
+    torque_limit : float, the effective actuator limit [N m]
+    run : (N_RUN,) per-run settings (payload, sensor chain, seed, friction)
+    dist : (3, K, 3) sinusoidal disturbance (amplitude [N m], ω [rad/s], phase [rad])
+    x0 : (6 + nz,) initial ``[q, q̇, z]``
+    h : float, loop step [s]; n_steps : int
+    sampled : bool, zero-order-hold control every ``ratio`` steps; ratio : int
+    q_ref, dq_ref, ddq_ref : (2 n_steps + 1, 3) the reference on the half-step grid
+    """
+
+    geom: FloatArray
+    plant_params: FloatArray
+    model_params: FloatArray
+    frozen: bool
+    fixed: FloatArray
+    kind: int
+    gains: FloatArray
+    nz: int
+    torque_limit: float
+    run: FloatArray
+    dist: FloatArray
+    x0: FloatArray
+    h: float
+    n_steps: int
+    sampled: bool
+    ratio: int
+    q_ref: FloatArray
+    dq_ref: FloatArray
+    ddq_ref: FloatArray
+
+
+#: the fields that carry a run axis in a batch; the others are shared by its runs
+PER_RUN = ("plant_params", "model_params", "gains", "run", "dist", "x0")
+
+
+#: the fields that carry a run axis in a batch; the others are shared by its runs
+PER_RUN = ("plant_params", "model_params", "gains", "run", "dist", "x0")
+
+
+class Outputs(NamedTuple):
+    """The logged series of one run (rows past a failure are left untouched).
+
+    x : (N + 1, 6 + nz) ``[q, q̇, z]``; tau : (N + 1, 3) torque [N m]; s : (N + 1, 3)
+    sliding variable; p : (N + 1, 3) platform position [m]. In a batch each has a
+    leading run axis.
+    """
+
+    x: FloatArray
+    tau: FloatArray
+    s: FloatArray
+    p: FloatArray
+
+
+def new_outputs(n_steps: int, nz: int, batch: int | None = None) -> Outputs:
+    """Zeroed :class:`Outputs` for ``n_steps`` steps (with a run axis if ``batch``)."""
+    lead = () if batch is None else (batch,)
+    return Outputs(
+        np.zeros((*lead, n_steps + 1, 6 + nz)),
+        np.zeros((*lead, n_steps + 1, 3)),
+        np.zeros((*lead, n_steps + 1, 3)),
+        np.zeros((*lead, n_steps + 1, 3)),
+    )
+
+
+class Scratch(NamedTuple):
+    """Work arrays of one loop (shapes in :func:`new_scratch`)."""
+
+    kin: FloatArray  # (N_WORK, 3, 3) kinematics work; u, w are two of its rows
+    u: FloatArray
+    w: FloatArray
+    p: FloatArray  # platform position [m]
+    jac: FloatArray
+    jdot: FloatArray
+    m: FloatArray  # plant terms
+    c: FloatArray
+    g: FloatArray
+    m0: FloatArray  # controller-model terms
+    c0: FloatArray
+    g0: FloatArray
+    fm: FloatArray  # frozen model terms, contiguous copies of the spec's
+    fc: FloatArray
+    fg: FloatArray
+    pp: FloatArray  # plant coefficients with the payload of the moment
+    rhs: FloatArray
+    acc: FloatArray
+    td: FloatArray  # disturbance (less friction) torque [N m]
+    fr: FloatArray  # friction torque [N m]
+    q: FloatArray  # the state the kernels evaluate at
+    dq: FloatArray
+    z: FloatArray
+    zdot: FloatArray
+    qd: FloatArray  # the reference there
+    dqd: FloatArray
+    ddqd: FloatArray
+    tau: FloatArray  # held (sampled) or stage-0 (continuous) torque and sliding variable
+    s: FloatArray
+    tau_stage: FloatArray
+    s_stage: FloatArray
+    x: FloatArray  # (6 + nz,) state and RK4 stage state
+    xt: FloatArray
+    kbuf: FloatArray  # (4, 6 + nz) RK4 slopes
+    meas: FloatArray  # (n_samples, 6) measured [q, q̇] at each control sample
+
+
+@njit
+def new_scratch(spec):
+    """The :class:`Scratch` of ``spec``'s loop, allocated once per run."""
+    n = 6 + spec.nz
+    kin = np.empty((N_WORK, 3, 3))
+    fixed = spec.fixed
+    return Scratch(
+        kin,
+        kin[W_U],
+        kin[W_W],
+        np.empty(3),
+        np.empty((3, 3)),
+        np.empty((3, 3)),
+        np.empty((3, 3)),
+        np.empty((3, 3)),
+        np.empty(3),
+        np.empty((3, 3)),
+        np.empty((3, 3)),
+        np.empty(3),
+        fixed[0].copy(),
+        fixed[1].copy(),
+        fixed[2, 0].copy(),
+        np.empty(N_PARAMS),
+        np.empty(3),
+        np.empty(3),
+        np.empty(3),
+        np.zeros(3),
+        np.empty(3),
+        np.empty(3),
+        np.empty(spec.nz),
+        np.zeros(spec.nz),
+        np.empty(3),
+        np.empty(3),
+        np.empty(3),
+        np.zeros(3),
+        np.zeros(3),
+        np.zeros(3),
+        np.zeros(3),
+        spec.x0.copy(),
+        np.empty(n),
+        np.zeros((4, n)),
+        np.zeros((spec.n_steps // spec.ratio + 2, 6)),
+    )

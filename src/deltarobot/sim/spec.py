@@ -1,0 +1,266 @@
+"""The loop specification: everything constant over one run, built in one place.
+
+:func:`build_spec` turns a :class:`~deltarobot.scenarios.Scenario` into a
+:class:`LoopSpec`, a named tuple of arrays and scalars that the compiled kernels take
+as one argument (model / data, as Pinocchio splits them: the work arrays are the
+:class:`~deltarobot.sim.records.Scratch`). It is the only reader of the scenario's
+timing, torque limit and control mode, and :func:`loop_path` the only place that says
+which path runs a scenario. A batch is the same record with a leading run axis on the
+per-run fields (:data:`PER_RUN`), built by :func:`stack_specs`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from enum import Enum
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .. import _kinematics_kernels as K
+from ..control import CompiledController
+from ..disturbances import SinusoidalDisturbance
+from ..dynamics import ConstantLumpedModel
+from ..dynamics.friction import N_FRICTION_PARAMS
+from ..dynamics.lumped import lumped_coefficients
+from ..dynamics.rigid import rigid_coefficients
+from ..errors import ScenarioError, SimulationDivergedError
+from ..references import JointReference, joint_reference
+from ..robot import DeltaRobot
+from ..scenarios import ControllerModel, ControlMode, PlantKind, Scenario
+from ..timing import Timing
+from . import records as R
+from .records import PER_RUN, LoopSpec
+
+FloatArray = NDArray[np.float64]
+
+
+class Path(Enum):
+    """Which implementation of the loop runs a scenario."""
+
+    COMPILED = "compiled"  # built-in controller, analytic plant: one numba kernel
+    GENERIC = "generic"  # a controller written in Python, analytic plant
+    STEPPING = "stepping"  # a stepping plant (MuJoCo), built-in controller
+
+
+def loop_path(scenario: Scenario) -> Path:
+    """The path that runs ``scenario``.
+
+    Raises
+    ------
+    ScenarioError
+        A combination no path supports (a Python controller on the MuJoCo plant).
+    """
+    builtin = isinstance(scenario.controller, CompiledController)
+    if scenario.plant is PlantKind.MUJOCO:
+        if not builtin:
+            raise ScenarioError(
+                f"the MuJoCo plant runs built-in controllers only; "
+                f"{type(scenario.controller).__name__} is a Python controller (run it on "
+                "plant.model = 'rigid' or 'lumped')"
+            )
+        return Path.STEPPING
+    return Path.COMPILED if builtin else Path.GENERIC
+
+
+def loop_timing(scenario: Scenario) -> Timing:
+    """The time grid of ``scenario`` as its path runs it.
+
+    On an analytic plant the loop steps at ``simulation.dt``. On the MuJoCo plant it
+    steps at ``plant.timestep`` and the controller is necessarily sampled: every
+    physics step for a continuous controller, every ``controller.period`` for a
+    sampled one.
+    """
+    sensor_delay = scenario.sensor.delay
+    if scenario.plant is PlantKind.MUJOCO:
+        sampled_period = scenario.mode is ControlMode.SAMPLED
+        return Timing.build(
+            scenario.duration,
+            scenario.plant_timestep,
+            sampled=True,
+            control_period=scenario.control_period if sampled_period else scenario.plant_timestep,
+            delay=sensor_delay,
+            step_name="plant.timestep",
+        )
+    sampled = scenario.mode is ControlMode.SAMPLED
+    return Timing.build(
+        scenario.duration,
+        scenario.dt,
+        sampled=sampled,
+        control_period=scenario.control_period,
+        delay=sensor_delay if sampled else 0.0,
+    )
+
+
+def plant_robot(scenario: Scenario) -> DeltaRobot:
+    """The robot that plays the plant: the nominal one changed by the scenario's mismatch."""
+    return scenario.mismatch.apply(scenario.robot)
+
+
+def half_step_reference(scenario: Scenario) -> JointReference:
+    """Joint reference on the half-step grid ``t = k h / 2``, ``k = 0 … 2N`` (checked)."""
+    timing = loop_timing(scenario)
+    t = np.arange(2 * timing.n_steps + 1) * (0.5 * timing.step)
+    return joint_reference(scenario.robot, scenario.trajectory, t)
+
+
+def disturbance_table(scenario: Scenario) -> FloatArray:
+    """Sinusoidal disturbance as the kernel's (3, K, 3) table of amplitude, ω, phase."""
+    if scenario.disturbance is None:
+        return np.zeros((3, 1, 3))
+    dist = scenario.disturbance
+    sin = dist if isinstance(dist, SinusoidalDisturbance) else dist.as_sinusoidal()
+    amp = sin.amplitude_array
+    k = amp.shape[1]
+    table = np.empty((3, k, 3))
+    table[:, :, 0] = amp
+    table[:, :, 1] = 2.0 * math.pi * sin.frequency_array[None, :]
+    table[:, :, 2] = sin.phase_array
+    if scenario.disturbance_phase is not None:
+        offset = np.asarray(scenario.disturbance_phase, dtype=float)
+        if offset.shape != (3, k):
+            raise ScenarioError(
+                f"disturbance.phase_offset has shape {offset.shape}; the disturbance has "
+                f"{k} sinusoid(s) per joint, so it must be (3, {k})"
+            )
+        table[:, :, 2] += offset
+    return table
+
+
+def run_settings(scenario: Scenario, timing: Timing) -> FloatArray:
+    """The kernel's per-run settings vector (payload, sensor chain, seed, friction)."""
+    run = np.zeros(R.N_RUN)
+    if scenario.payload is not None:
+        run[R.R_PAYLOAD_MASS] = scenario.payload.mass
+        run[R.R_PAYLOAD_PERIOD] = scenario.payload.period
+        run[R.R_PAYLOAD_DUTY] = scenario.payload.duty
+        run[R.R_PAYLOAD_PHASE] = scenario.payload.phase
+    sensor = scenario.sensor
+    run[R.R_NOISE_Q] = sensor.noise_q
+    run[R.R_NOISE_DQ] = sensor.noise_dq
+    run[R.R_QUANTUM] = 2.0 * math.pi / sensor.counts_per_rev if sensor.counts_per_rev else 0.0
+    run[R.R_DELAY] = timing.delay_cycles
+    run[R.R_SEED] = sensor.seed
+    if scenario.friction is not None:
+        run[R.R_FRICTION : R.R_FRICTION + N_FRICTION_PARAMS] = scenario.friction.params()
+    return run
+
+
+def build_spec(scenario: Scenario, reference: JointReference | None = None) -> LoopSpec:
+    """The loop specification of ``scenario`` (``reference`` when it is already known).
+
+    Raises
+    ------
+    UnreachableError, SingularityError
+        The trajectory leaves the workspace.
+    ScenarioError
+        A combination that no path supports.
+    """
+    loop_path(scenario)
+    timing = loop_timing(scenario)
+    ref = half_step_reference(scenario) if reference is None else reference
+    robot = scenario.robot
+    plant = plant_robot(scenario)
+    rigid_plant = scenario.plant is not PlantKind.LUMPED
+    plant_params = rigid_coefficients(plant) if rigid_plant else lumped_coefficients(plant)
+    model_params = (
+        rigid_coefficients(robot)
+        if scenario.controller_model is ControllerModel.RIGID
+        else lumped_coefficients(robot)
+    )
+    fixed = np.zeros((3, 3, 3))
+    frozen = scenario.controller_model is ControllerModel.LUMPED_FROZEN
+    if frozen:
+        constant = ConstantLumpedModel(robot, ref.q[0])
+        fixed[0], fixed[1], fixed[2, 0] = constant.m0, constant.c0, constant.g0
+    ctrl = scenario.controller
+    kind, gains = (
+        (ctrl.kind, ctrl.gain_vector)
+        if isinstance(ctrl, CompiledController)
+        else (R.PYTHON_CONTROLLER, np.zeros(1))
+    )
+    nz = int(ctrl.n_states)
+    z0 = np.asarray(ctrl.initial_state(), dtype=float)
+    # at rest on the first point, or off it by the scenario's initial error
+    x0 = np.concatenate([ref.q[0] + np.asarray(scenario.initial_error), np.zeros(3), z0])
+    return LoopSpec(
+        geom=robot.geometry(),
+        plant_params=plant_params,
+        model_params=model_params,
+        frozen=frozen,
+        fixed=fixed,
+        kind=kind,
+        gains=gains,
+        nz=nz,
+        torque_limit=float(scenario.torque_limit),
+        run=run_settings(scenario, timing),
+        dist=disturbance_table(scenario),
+        x0=x0,
+        h=timing.step,
+        n_steps=timing.n_steps,
+        sampled=timing.sampled,
+        ratio=timing.ratio,
+        q_ref=ref.q,
+        dq_ref=ref.dq,
+        ddq_ref=ref.ddq,
+    )
+
+
+def stack_specs(specs: Sequence[LoopSpec]) -> LoopSpec:
+    """One batch record: the :data:`PER_RUN` fields stacked on a leading run axis (the
+    disturbance tables padded with zero amplitudes to the largest K), the others shared.
+
+    Raises
+    ------
+    ValueError
+        No specs, or specs that differ in a shared field.
+    """
+    if not specs:
+        raise ValueError("a batch needs at least one run")
+    first = specs[0]
+    for i, spec in enumerate(specs[1:], start=1):
+        for name in LoopSpec._fields:
+            if name in PER_RUN:
+                continue
+            a, b = getattr(first, name), getattr(spec, name)
+            same = np.array_equal(a, b) if isinstance(a, np.ndarray) else a == b
+            if not same:
+                raise ValueError(f"run {i}: {name} differs from run 0's; a batch shares it")
+    k_max = max(s.dist.shape[1] for s in specs)
+    dist = np.zeros((len(specs), 3, k_max, 3))
+    for i, s in enumerate(specs):
+        dist[i, :, : s.dist.shape[1], :] = s.dist
+    stacked: dict[str, Any] = {
+        n: np.stack([getattr(s, n) for s in specs]) for n in PER_RUN if n != "dist"
+    }
+    stacked["dist"] = dist
+    return first._replace(**stacked)
+
+
+_STATUS_TEXT = {
+    K.UNREACHABLE: "the forearms cannot close the loops (the platform left the workspace)",
+    K.DIRECT_SINGULAR: "a direct singularity (the platform Jacobian cannot be inverted)",
+    K.DEGENERATE: "a degenerate pose",
+    R.DIVERGED: "a non-finite or runaway state (|θ̇| > 1000 rad/s or NaN)",
+}
+
+
+def controller_label(scenario: Scenario) -> str:
+    """The controller's name as a run reports it (its class for a Python controller)."""
+    ctrl = scenario.controller
+    return scenario.controller_name if isinstance(ctrl, CompiledController) else type(ctrl).__name__
+
+
+def diverged(
+    scenario: Scenario, status: int, step: int, x: FloatArray, h: float | None = None
+) -> SimulationDivergedError:
+    """The error for a run that stopped at ``step`` (of ``h`` [s]) with loop status ``status``."""
+    why = _STATUS_TEXT.get(int(status), f"status {status}")
+    step_s = loop_timing(scenario).step if h is None else h
+    return SimulationDivergedError(
+        f"scenario {scenario.name!r} with controller {controller_label(scenario)!r} diverged at "
+        f"t = {step * step_s:.4f} s: {why}; state q = {np.round(x[0:3], 6).tolist()} rad, "
+        f"dq = {np.round(x[3:6], 4).tolist()} rad/s"
+    )
