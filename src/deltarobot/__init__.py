@@ -58,6 +58,7 @@ from .references import JointReference, check_workspace, joint_reference
 from .robot import DeltaRobot
 from .scenarios import Scenario, load_scenario
 from .sim import SimulationResult, simulate
+from .sim.result import load_run
 from .trajectories import MotionLaw, Trajectory
 
 __version__ = "0.1.0"
@@ -105,6 +106,7 @@ __all__ = [
     "jacobian_dot",
     "joint_reference",
     "kinematic_state",
+    "load_run",
     "load_scenario",
     "metrics",
     "motor_preset",

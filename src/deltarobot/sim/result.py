@@ -2,10 +2,6 @@
 
 from __future__ import annotations
 
-import csv
-import dataclasses
-import json
-import math
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -15,6 +11,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import metrics as _metrics
+from .. import run_folder
 from ..robot import DeltaRobot
 
 FloatArray = NDArray[np.float64]
@@ -61,64 +58,52 @@ class SimulationResult:
 
     def columns(self) -> dict[str, FloatArray]:
         """Every time series as named 1-D columns, in the order of ``timeseries.csv``."""
-        cols: dict[str, FloatArray] = {"t": self.t}
-        for name, arr in (
-            ("q", self.q),
-            ("q{}_ref", self.q_ref),
-            ("dq", self.dq),
-            ("dq{}_ref", self.dq_ref),
-            ("tau", self.tau),
-            ("s", self.s),
-        ):
-            for j in range(3):
-                key = name.format(j + 1) if "{}" in name else f"{name}{j + 1}"
-                cols[key] = arr[:, j]
-        for j, axis in enumerate("xyz"):
-            cols[axis] = self.p[:, j]
-        for j, axis in enumerate("xyz"):
-            cols[f"{axis}_ref"] = self.p_ref[:, j]
-        for j, name in enumerate(self.state_names):
-            cols[name if name not in cols else f"z_{name}"] = self.z[:, j]
-        return cols
+        series = {name: getattr(self, name) for name, _ in run_folder.SERIES}
+        return run_folder.timeseries_columns(self.t, series, self.z, self.state_names)
 
     def to_csv(self, path: str | Path) -> Path:
-        """Write ``timeseries.csv`` (SI units: s, rad, rad/s, N m, m) and return its path."""
-        path = Path(path)
-        cols = self.columns()
-        data = np.column_stack(list(cols.values()))
-        tmp = path.with_suffix(".csv.part")
-        with tmp.open("w", newline="") as fh:
-            writer = csv.writer(fh)
-            writer.writerow(cols.keys())
-            writer.writerows([f"{v:.10g}" for v in row] for row in data)
-        tmp.replace(path)
-        return path
+        """Write ``timeseries.csv`` (SI units: s, rad, rad/s, N m, m) and return its path.
+
+        Floats are written exactly (``repr``): :func:`load_run` reads back the same values.
+        """
+        return run_folder.write_table(path, self.columns())
 
     def save(self, directory: str | Path) -> Path:
-        """Write ``timeseries.csv``, ``metrics.json`` and ``robot.json`` into ``directory``."""
+        """Write ``timeseries.csv``, ``metrics.json`` and ``robot.json`` into ``directory``.
+
+        Returns the directory; :func:`load_run` reads it back. The format is described
+        in :mod:`deltarobot.run_folder`.
+        """
         metrics = self.metrics.to_dict()  # first: a run too short for them writes nothing
-        out = Path(directory)
-        out.mkdir(parents=True, exist_ok=True)
-        self.to_csv(out / "timeseries.csv")
-        write_json(out / "metrics.json", {**metrics, "info": self.info})
-        write_json(out / "robot.json", dataclasses.asdict(self.robot))
-        return out
+        return run_folder.write_run(directory, self.columns(), metrics, self.info, self.robot)
 
 
-def _jsonable(value: Any) -> Any:
-    if isinstance(value, float) and not math.isfinite(value):
-        return None if math.isnan(value) else ("inf" if value > 0 else "-inf")
-    if isinstance(value, dict):
-        return {k: _jsonable(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.generic):
-        return _jsonable(value.item())
-    return value
+def load_run(directory: str | Path) -> SimulationResult:
+    """The result saved in a run folder by :meth:`SimulationResult.save` (or ``deltarobot run``).
 
+    Equal to the result that wrote it: the same time series bit for bit, the same robot,
+    state names and info.
 
-def write_json(path: Path, data: dict[str, Any]) -> None:
-    """Write ``data`` as strict JSON (inf as the string "inf"), atomically."""
-    tmp = path.with_suffix(path.suffix + ".part")
-    tmp.write_text(json.dumps(_jsonable(data), indent=2) + "\n")
-    tmp.replace(path)
+    Raises
+    ------
+    ScenarioError
+        The folder or one of ``timeseries.csv``, ``metrics.json``, ``robot.json`` is
+        missing or malformed; the message names the file.
+    """
+    rec = run_folder.read_run(directory)
+    series = rec.series
+    return SimulationResult(
+        t=rec.t,
+        q=series["q"],
+        dq=series["dq"],
+        q_ref=series["q_ref"],
+        dq_ref=series["dq_ref"],
+        tau=series["tau"],
+        p=series["p"],
+        p_ref=series["p_ref"],
+        s=series["s"],
+        z=rec.z,
+        state_names=rec.state_names,
+        robot=rec.robot,
+        info=rec.info,
+    )
