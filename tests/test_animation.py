@@ -15,6 +15,8 @@ from deltarobot import _kinematics_kernels as K
 from deltarobot.cli import main
 from deltarobot.errors import MissingExtraError, ScenarioError
 from deltarobot.report import animation as A
+from deltarobot.report.frame_timing import frame_times
+from deltarobot.report.skeleton import skeleton
 
 imageio = pytest.importorskip("imageio.v3")
 
@@ -72,7 +74,7 @@ def is_red(frame):
 @pytest.mark.parametrize("limit", [None, "inf", "Infinity"])
 def test_load_run_rebuilds_robot_and_series(tmp_path, limit):
     robot = dr.presets.thesis()
-    run = A.load_run(write_run(tmp_path / "r", robot, torque_limit=limit))
+    run = A.load_run_data(write_run(tmp_path / "r", robot, torque_limit=limit))
     assert run.robot == robot  # torque_limit back to inf, every other field equal
     t = np.arange(0.0, DURATION + 0.005, 0.01)
     np.testing.assert_allclose(run.t, t, rtol=0, atol=1e-15)
@@ -83,17 +85,17 @@ def test_load_run_rebuilds_robot_and_series(tmp_path, limit):
 def test_missing_column_is_named(tmp_path):
     cols = [c for c in COLUMNS if c != "z_ref"]
     with pytest.raises(ScenarioError, match=r"missing column\(s\) z_ref"):
-        A.load_run(write_run(tmp_path / "r", columns=cols))
+        A.load_run_data(write_run(tmp_path / "r", columns=cols))
 
 
 def test_missing_files_are_named(tmp_path):
     d = write_run(tmp_path / "r")
     (d / "robot.json").unlink()
     with pytest.raises(ScenarioError, match=r"missing file robot\.json"):
-        A.load_run(d)
+        A.load_run_data(d)
     (d / "timeseries.csv").unlink()
     with pytest.raises(ScenarioError, match=r"missing file timeseries\.csv"):
-        A.load_run(d)
+        A.load_run_data(d)
 
 
 def test_cli_exit_2_names_the_column(tmp_path, capsys):
@@ -110,7 +112,7 @@ def test_non_finite_tail_is_cut_with_a_warning(tmp_path):
     lines[30] = ",".join(["nan"] * len(COLUMNS))  # data row 30 diverged
     (d / "timeseries.csv").write_text("\n".join(lines) + "\n")
     with pytest.warns(UserWarning, match="non-finite"):
-        run = A.load_run(d)
+        run = A.load_run_data(d)
     assert run.t.size == 29
 
 
@@ -122,7 +124,7 @@ def test_skeleton_lengths_and_layout():
     t = np.linspace(0.0, 2.0, 41)
     p = circle(t)
     q = dr.inverse_kinematics(robot, p)
-    sk = A.skeleton(robot, q, p)
+    sk = skeleton(robot, q, p)
     n = t.size
     # elbows: rf from the joints, and where the compiled kernel puts them
     arm = np.linalg.norm(sk.elbows - sk.joints, axis=-1)
@@ -163,7 +165,7 @@ def test_skeleton_lengths_and_layout():
 def test_skeleton_defaults_to_forward_kinematics():
     robot = dr.presets.clavel1991()
     q = np.array([0.3, 0.5, 0.7])
-    sk = A.skeleton(robot, q)
+    sk = skeleton(robot, q)
     rods = np.linalg.norm(sk.rods[..., 1, :] - sk.rods[..., 0, :], axis=-1)
     np.testing.assert_allclose(rods, robot.re, atol=1e-9)
 
@@ -174,7 +176,7 @@ def test_skeleton_defaults_to_forward_kinematics():
 @pytest.mark.parametrize(("fps", "speed"), [(25, 1.0), (10, 0.5), (7, 3.0)])
 def test_frame_times(fps, speed):
     t = np.linspace(0.0, 2.0, 2001)
-    times = A.frame_times(t, fps, speed)
+    times = frame_times(t, fps, speed)
     assert times.size == math.floor(2.0 * fps / speed + 1e-9) + 1
     np.testing.assert_allclose(np.diff(times), speed / fps)
     assert times[0] == 0.0 and times[-1] <= 2.0 + 1e-12
@@ -182,7 +184,7 @@ def test_frame_times(fps, speed):
 
 @pytest.mark.parametrize(("views", "size"), [(1, (768, 800)), (2, (1280, 672)), (4, (1024, 960))])
 def test_render_views(run_dir, views, size):
-    run = A.load_run(run_dir)
+    run = A.load_run_data(run_dir)
     frames = list(A.render_frames(run.robot, run.t, run.q, run.p, run.p_ref, views=views, fps=4))
     assert len(frames) == 3  # 0, 0.25, 0.5 s
     assert frames[0].shape == (size[1], size[0], 3) and frames[0].dtype == np.uint8
@@ -201,7 +203,7 @@ def test_render_views(run_dir, views, size):
 
 
 def test_blitted_frame_matches_a_full_draw(run_dir, tmp_path):
-    run = A.load_run(run_dir)
+    run = A.load_run_data(run_dir)
     *_, last = A.render_frames(run.robot, run.t, run.q, run.p, run.p_ref, fps=2, dpi=DPI)
     png = A.snapshot(run_dir, float(run.t[-1]), tmp_path / "end.png", dpi=DPI)
     full = imageio.imread(png)[..., :3]
