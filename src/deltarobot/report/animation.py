@@ -40,12 +40,10 @@ from .video import open_writer, resolve_format
 
 FloatArray = NDArray[np.float64]
 
+_SHOWN = ("q", "q_ref", "p", "p_ref")  # the series an animation draws
+_COLUMNS = {name: cols for name, cols in run_folder.SERIES if name in _SHOWN}
 #: columns ``timeseries.csv`` must have for an animation (others are ignored): s, rad, m
-REQUIRED_COLUMNS = (
-    "t",
-    *("q1", "q2", "q3", "q1_ref", "q2_ref", "q3_ref"),
-    *("x", "y", "z", "x_ref", "y_ref", "z_ref"),
-)
+REQUIRED_COLUMNS = ("t", *(c for name in _SHOWN for c in _COLUMNS[name]))
 
 
 # --- what an animation reads from a run directory -----------------------------------------
@@ -115,17 +113,11 @@ def load_run_data(run_dir: str | Path) -> RunData:
             f"({t[dec[0]]} -> {t[dec[0] + 1]} s)"
         )
 
-    def vec(*keys: str) -> FloatArray:
-        return np.stack([cols[k] for k in keys], axis=1)
+    def vec(name: str) -> FloatArray:
+        return np.stack([cols[k] for k in _COLUMNS[name]], axis=1)
 
-    return RunData(
-        robot=run_folder.read_robot(run_dir / run_folder.ROBOT_FILE),
-        t=t.copy(),
-        q=vec("q1", "q2", "q3"),
-        q_ref=vec("q1_ref", "q2_ref", "q3_ref"),
-        p=vec("x", "y", "z"),
-        p_ref=vec("x_ref", "y_ref", "z_ref"),
-    )
+    robot = run_folder.read_robot(run_dir / run_folder.ROBOT_FILE)
+    return RunData(robot, t.copy(), vec("q"), vec("q_ref"), vec("p"), vec("p_ref"))
 
 
 # --- frames -----------------------------------------------------------------------------
