@@ -18,7 +18,7 @@ from .cost import CostWeights
 from .errors import StudyError
 from .montecarlo import MonteCarloResult, run_montecarlo
 from .pareto import ParetoResult, pareto_mask, run_pareto
-from .runner import GainPlan, MonteCarloPlan, run_chunk
+from .plans import GainPlan, MonteCarloPlan, run_chunk
 from .sampling import VARY_KEYS, VarySpec, parse_vary, run_seed, sample
 from .sweep import SweepResult, parse_grid, run_sweep
 from .tune import TuneResult, run_tune

@@ -18,13 +18,11 @@ from __future__ import annotations
 import os
 from collections import deque
 from collections.abc import Iterable, Iterator, Sequence
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import Any, Protocol
 
 from ..errors import MissingExtraError
 from .errors import StudyError
-
-if TYPE_CHECKING:
-    from .runner import Plan
+from .plans import Plan, run_chunk
 
 NAMES = ("local", "ray")
 
@@ -45,9 +43,7 @@ class LocalBackend:
     """Chunks run one after the other in this process, each over all cores."""
 
     def map(self, plan: Plan, chunks: Iterable[Sequence[int]]) -> Iterator[list[dict[str, Any]]]:
-        """Rows of each chunk, in order (see :func:`deltarobot.studies.runner.run_chunk`)."""
-        from .runner import run_chunk
-
+        """Rows of each chunk, in order (see :func:`deltarobot.studies.plans.run_chunk`)."""
         for chunk in chunks:
             yield run_chunk(plan, chunk)
 
@@ -64,8 +60,6 @@ class LocalBackend:
 def _ray_chunk(plan: Plan, indices: Sequence[int], threads: int) -> list[dict[str, Any]]:
     """The body of a Ray task: one chunk, numba held to ``threads`` threads."""
     import numba
-
-    from .runner import run_chunk
 
     numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
     return run_chunk(plan, indices)

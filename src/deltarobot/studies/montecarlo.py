@@ -27,7 +27,8 @@ from ..scenarios import Scenario
 from .backends import Backend
 from .batch import DEFAULT_CHUNK
 from .errors import StudyError
-from .runner import METRIC_COLUMNS, MonteCarloPlan, Plan, Progress, run_study
+from .plans import METRIC_COLUMNS, MonteCarloPlan, Plan
+from .runner import Progress, run_study
 from .sampling import VarySpec, parse_vary, spec_texts
 
 #: percentiles of the summary table

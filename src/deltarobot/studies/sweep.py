@@ -33,7 +33,8 @@ from .batch import DEFAULT_CHUNK
 from .cost import CostWeights, point_summary
 from .errors import StudyError
 from .gains import base_controller, check_keys, scenario_with_gains
-from .runner import GainPlan, Progress, run_study
+from .plans import GainPlan
+from .runner import Progress, run_study
 from .sampling import VarySpec, parse_number, parse_vary, spec_texts
 
 

@@ -39,7 +39,7 @@ from .batch import DEFAULT_CHUNK
 from .cost import CostWeights, point_summary
 from .errors import StudyError
 from .gains import base_controller, check_keys, gain_value, scenario_with_gains
-from .runner import GainPlan, chunks
+from .plans import GainPlan, chunks
 from .sampling import parse_number, parse_vary, spec_texts
 
 METHODS = ("nelder-mead", "differential-evolution")

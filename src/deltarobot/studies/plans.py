@@ -1,0 +1,268 @@
+"""Plans (which runs a study has), the rows they give, and the running of one chunk.
+
+A *plan* maps a run index to a :class:`~deltarobot.studies.batch.Job` and the
+parameter columns of its row; it is plain, picklable data, so a backend
+(:mod:`.backends`) can send it to other processes or machines and run any chunk of
+indices there with :func:`run_chunk`. The loop over chunks is :mod:`.runner`'s.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+
+from .._validate import integer
+from ..control import CompiledController
+from ..errors import DeltaRobotError
+from ..metrics import Metrics
+from ..scenarios import Scenario
+from .batch import Job, Outcome, check_batchable, run_jobs
+from .errors import StudyError
+from .gains import check_keys, scenario_with_gains
+from .sampling import VarySpec, check_specs, parameter_columns, sample
+
+#: the columns every results file starts with
+BASE_COLUMNS = ["index", "seed", "status", "code", "stopped_at_s", "reason"]
+
+_LISTS = {
+    "rms_joint_error_rad": ("1", "2", "3"),
+    "rms_xyz_error_m": ("x", "y", "z"),
+    "max_joint_error_rad": ("1", "2", "3"),
+    "max_xyz_error_m": ("x", "y", "z"),
+    "peak_torque_Nm": ("1", "2", "3"),
+    "peak_steady_torque_Nm": ("1", "2", "3"),
+    "rms_torque_Nm": ("1", "2", "3"),
+}
+_SCALARS = ("convergence_time_s", "chattering_Nm_per_s", "control_energy_J")
+
+#: summaries over the joints, the ones studies rank and tune by
+SUMMARY_COLUMNS = [
+    "rms_joint_error_rad",
+    "max_joint_error_rad",
+    "peak_torque_Nm",
+    "peak_steady_torque_Nm",
+]
+
+#: every metric column of a results file (per-joint / per-axis values, then summaries)
+METRIC_COLUMNS = [
+    *(f"{name}_{suffix}" for name, suffixes in _LISTS.items() for suffix in suffixes),
+    *_SCALARS,
+    *SUMMARY_COLUMNS,
+]
+
+
+def metric_values(m: Metrics | None) -> dict[str, float]:
+    """A run's metrics as the results' columns (``nan`` for a run without metrics).
+
+    The summaries are the RMS over the joints of the per-joint RMS errors (the RMS of
+    all three joint errors together), the largest per-joint maximum error and the
+    largest per-joint peak torques (whole run, and over the steady window).
+    """
+    if m is None:
+        return dict.fromkeys(METRIC_COLUMNS, math.nan)
+    out: dict[str, float] = {}
+    for name, suffixes in _LISTS.items():
+        values: list[float] = getattr(m, name)
+        for value, suffix in zip(values, suffixes, strict=True):
+            out[f"{name}_{suffix}"] = float(value)
+    for name in _SCALARS:
+        out[name] = float(getattr(m, name))
+    out["rms_joint_error_rad"] = float(np.sqrt(np.mean(np.square(m.rms_joint_error_rad))))
+    out["max_joint_error_rad"] = float(max(m.max_joint_error_rad))
+    out["peak_torque_Nm"] = float(max(m.peak_torque_Nm))
+    out["peak_steady_torque_Nm"] = float(max(m.peak_steady_torque_Nm))
+    return out
+
+
+@dataclass(frozen=True)
+class Prepared:
+    """A run ready to go: its job, or the reason it cannot run (``job`` None)."""
+
+    index: int
+    seed: int
+    params: dict[str, Any]
+    job: Job | None
+    reason: str = ""
+
+
+class Plan(Protocol):
+    """Which runs a study has; picklable."""
+
+    @property
+    def n_runs(self) -> int:
+        """Number of runs, indices ``0 … n_runs - 1``."""
+        ...
+
+    @property
+    def param_columns(self) -> list[str]:
+        """Columns of the sampled or swept parameters, in order."""
+        ...
+
+    def prepare(self, index: int) -> Prepared:
+        """Run ``index``: its job, seed and parameters."""
+        ...
+
+
+def columns(plan: Plan) -> list[str]:
+    """The results' columns of ``plan``."""
+    return [*BASE_COLUMNS, *plan.param_columns, *METRIC_COLUMNS]
+
+
+@dataclass(frozen=True)
+class MonteCarloPlan:
+    """``n`` runs of ``base`` with parameters drawn by ``specs`` from ``seed``.
+
+    Raises
+    ------
+    StudyError
+        ``n`` < 1, or ``base``/``specs`` cannot run as a batch study.
+    """
+
+    base: Scenario
+    specs: tuple[VarySpec, ...]
+    seed: int
+    n: int
+
+    def __post_init__(self) -> None:
+        integer(self.n, "--n", low=1, error=StudyError)
+        check_batchable(self.base)
+        check_specs(self.base, self.specs)
+
+    @property
+    def n_runs(self) -> int:
+        return self.n
+
+    @property
+    def param_columns(self) -> list[str]:
+        return parameter_columns(self.base, self.specs)
+
+    def prepare(self, index: int) -> Prepared:
+        s = sample(self.base, self.specs, self.seed, index)
+        return Prepared(index, s.seed, s.values, Job(index, s.scenario))
+
+
+@dataclass(frozen=True)
+class GainPlan:
+    """Gain points × Monte Carlo samples: run ``i`` is point ``i // m``, sample ``i % m``.
+
+    Every point sees the same samples (common random numbers: sample ``j`` of every
+    point is run ``j`` of the Monte Carlo study with the same seed and ``specs``), so
+    points differ by their gains only.
+
+    Raises
+    ------
+    StudyError
+        No points, ``n_samples`` < 1, an unknown gain key, or a base that cannot run.
+    """
+
+    base: Scenario
+    controller_name: str
+    controller: CompiledController
+    points: tuple[tuple[tuple[str, float], ...], ...]
+    specs: tuple[VarySpec, ...] = ()
+    seed: int = 0
+    n_samples: int = 1
+    keys: tuple[str, ...] = field(default=())
+
+    def __post_init__(self) -> None:
+        if not self.points:
+            raise StudyError("a gain study needs at least one gain point")
+        integer(self.n_samples, "--samples", low=1, error=StudyError)
+        keys = tuple(dict(self.points[0]))
+        for point in self.points:
+            check_keys(self.controller, self.controller_name, dict(point))
+            if tuple(dict(point)) != keys:
+                raise StudyError("every gain point must set the same keys")
+        object.__setattr__(self, "keys", keys)
+        check_batchable(self.base)
+        check_specs(self.base, self.specs)
+
+    @classmethod
+    def from_points(
+        cls,
+        base: Scenario,
+        controller_name: str,
+        controller: CompiledController,
+        points: Sequence[Mapping[str, float]],
+        specs: Sequence[VarySpec] = (),
+        seed: int = 0,
+        n_samples: int = 1,
+    ) -> GainPlan:
+        """Build from gain dictionaries (see the class for the errors)."""
+        pts = tuple(tuple((k, float(v)) for k, v in p.items()) for p in points)
+        return cls(base, controller_name, controller, pts, tuple(specs), seed, n_samples)
+
+    @property
+    def n_runs(self) -> int:
+        return len(self.points) * self.n_samples
+
+    @property
+    def param_columns(self) -> list[str]:
+        return ["point", "sample", *self.keys, *parameter_columns(self.base, self.specs)]
+
+    def point(self, p: int) -> dict[str, float]:
+        """Gains of point ``p``."""
+        return dict(self.points[p])
+
+    def prepare(self, index: int) -> Prepared:
+        p, j = divmod(index, self.n_samples)
+        gains = self.point(p)
+        s = sample(self.base, self.specs, self.seed, j)
+        params = {"point": p, "sample": j, **gains, **s.values}
+        try:
+            sc = scenario_with_gains(s.scenario, self.controller_name, self.controller, gains)
+        except (ValueError, DeltaRobotError) as exc:
+            return Prepared(index, s.seed, params, None, f"invalid gains: {exc}")
+        sc = dataclasses.replace(sc, name=f"{self.base.name}-p{p}-s{j}")
+        return Prepared(index, s.seed, params, Job(index, sc))
+
+
+def _row(prep: Prepared, outcome: Outcome | None) -> dict[str, Any]:
+    if outcome is None:
+        status, code, stopped, reason, m = "invalid", -1, math.nan, prep.reason, None
+    elif outcome.ok:
+        status, code, stopped, reason, m = "ok", 0, outcome.stopped_at_s, "", outcome.metrics
+    else:
+        status, code = "diverged", outcome.status
+        stopped, reason, m = outcome.stopped_at_s, outcome.reason, None
+    return {
+        "index": prep.index,
+        "seed": prep.seed,
+        "status": status,
+        "code": code,
+        "stopped_at_s": stopped,
+        "reason": reason,
+        **prep.params,
+        **metric_values(m),
+    }
+
+
+def run_chunk(plan: Plan, indices: Sequence[int]) -> list[dict[str, Any]]:
+    """Run the runs ``indices`` of ``plan`` in one batch; their rows, in order.
+
+    Raises
+    ------
+    StudyError
+        The runs cannot share a batch.
+    """
+    prepared = [plan.prepare(int(i)) for i in indices]
+    jobs = [p.job for p in prepared if p.job is not None]
+    outcomes = {o.index: o for o in run_jobs(jobs)}
+    return [_row(p, outcomes.get(p.index)) for p in prepared]
+
+
+def chunks(indices: Sequence[int], size: int) -> list[list[int]]:
+    """``indices`` cut into consecutive chunks of at most ``size``.
+
+    Raises
+    ------
+    StudyError
+        ``size`` < 1.
+    """
+    integer(size, "--chunk", low=1, error=StudyError)
+    return [list(indices[i : i + size]) for i in range(0, len(indices), size)]
