@@ -222,13 +222,16 @@ def test_get_and_names():
         (lambda: T.Circle(frequency=math.nan), r"Circle.frequency .* got nan"),
         (lambda: T.Circle(center=(0.0, 0.0)), r"Circle.center must be 3 finite"),
         (lambda: T.Figure8(amplitude="big"), r"Figure8.amplitude .* got 'big'"),
-        (lambda: T.Rose(petals_factor=2.5), r"Rose.petals_factor must be a whole number"),
+        (lambda: T.Rose(petals_factor=2.5), r"Rose.petals_factor must be an integer >= 1"),
         (lambda: T.Rose(delta=0.0), r"Rose.delta must be a finite number > 0"),
         (lambda: T.Spiral3D(duration=0.0), r"Spiral3D.duration .* > 0, got 0.0"),
         (lambda: T.Spiral3D(climb=math.inf), r"Spiral3D.climb must be a finite number, got inf"),
         (lambda: T.Helix(pitch=0.0), r"Helix.pitch must be a finite number != 0"),
         (lambda: T.PickAndPlace(law="quintic"), r"PickAndPlace.law must be one of MotionLaw"),
-        (lambda: T.PickAndPlace(ramp_fraction=0.6), r"ramp_fraction must be in \(0, 0.5\]"),
+        (
+            lambda: T.PickAndPlace(ramp_fraction=0.6),
+            r"ramp_fraction must be a finite number in \(0, 0.5\]",
+        ),
         (lambda: T.PickAndPlace(cycle_time=-1), r"PickAndPlace.cycle_time .* got -1"),
     ],
 )
