@@ -1,0 +1,113 @@
+"""The whole analysis at once: :func:`analyse_workspace`."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._validate import integer
+from ..robot import DeltaRobot
+from .cylinder import DEFAULT_CONDITION_MAX, _analyse_cylinder, check_criterion
+from .points import _evaluate, sample_joint_space
+from .results import Workspace
+
+
+def analyse_workspace(
+    robot: DeltaRobot,
+    *,
+    condition_max: float = DEFAULT_CONDITION_MAX,
+    min_radius: float = 0.0,
+    height: float | None = None,
+    resolution: int = 50,
+    joint_samples: int = 25,
+    layers: int = 120,
+    angles: int = 72,
+    radial: int = 40,
+    slice_resolution: int = 201,
+) -> Workspace:
+    """Sample the workspace: reachable set, conditioning, slices and the usable cylinder.
+
+    Parameters
+    ----------
+    robot : DeltaRobot
+    condition_max : float
+        Bound on ``κ(J)`` for the usable set [-], > 1.
+    min_radius, height : float
+        Cylinder criterion (module docs, :func:`largest_cylinder`) [m].
+    resolution : int
+        Grid points per axis of the 3-D grid (volumes and statistics), >= 4.
+    joint_samples : int
+        Points per joint of the joint-space grid (bounds and the scatter), >= 2.
+    layers, angles, radial : int
+        Cylinder search sampling (:func:`largest_cylinder`).
+    slice_resolution : int
+        Points per axis of the two planar slices, >= 4.
+
+    Returns
+    -------
+    Workspace
+
+    Raises
+    ------
+    ValueError
+        A parameter is out of range.
+    UnreachableError
+        No cylinder meets ``min_radius`` / ``height``, or no pose is reachable.
+    """
+    check_criterion(condition_max, min_radius, height)
+    integer(resolution, "resolution", low=4)
+    integer(slice_resolution, "slice_resolution", low=4)
+    _, samples_p, samples_cond = sample_joint_space(robot, joint_samples)
+    cylinder, layer_z, rho = _analyse_cylinder(
+        robot, condition_max, min_radius, height, layers, angles, radial, samples_p
+    )
+    lo = samples_p.min(axis=0)
+    hi = samples_p.max(axis=0)
+    pad = 0.02 * (hi - lo).max()
+    lo, hi = lo - pad, hi + pad
+    edges = [np.linspace(lo[k], hi[k], resolution + 1) for k in range(3)]
+    x, y, z = (0.5 * (e[1:] + e[:-1]) for e in edges)
+    grid = np.stack(np.meshgrid(x, y, z, indexing="ij"), axis=-1)
+    reach, cond, _, _ = _evaluate(robot, grid.reshape(-1, 3))
+    shape = grid.shape[:-1]
+
+    half = max(abs(lo[0]), abs(hi[0]), abs(lo[1]), abs(hi[1]))
+    xy_x = np.linspace(-half, half, slice_resolution)
+    xy_y = xy_x.copy()
+    gx, gy = np.meshgrid(xy_x, xy_y, indexing="ij")
+    xy_pts = np.stack([gx, gy, np.full_like(gx, cylinder.z_centre)], axis=-1)
+    xy_cond = _evaluate(robot, xy_pts.reshape(-1, 3))[1].reshape(gx.shape)
+    xz_x = xy_x.copy()
+    xz_z = np.linspace(lo[2], hi[2], slice_resolution)
+    gx, gz = np.meshgrid(xz_x, xz_z, indexing="ij")
+    xz_pts = np.stack([gx, np.zeros_like(gx), gz], axis=-1)
+    xz_cond = _evaluate(robot, xz_pts.reshape(-1, 3))[1].reshape(gx.shape)
+
+    return Workspace(
+        robot=robot,
+        condition_max=float(condition_max),
+        x=x,
+        y=y,
+        z=z,
+        reachable=reach.reshape(shape),
+        condition=cond.reshape(shape),
+        layer_z=layer_z,
+        layer_radius=rho,
+        cylinder=cylinder,
+        xy_z=cylinder.z_centre,
+        xy_x=xy_x,
+        xy_y=xy_y,
+        xy_condition=xy_cond,
+        xz_x=xz_x,
+        xz_z=xz_z,
+        xz_condition=xz_cond,
+        samples_p=samples_p,
+        samples_condition=samples_cond,
+        sampling={
+            "resolution": int(resolution),
+            "joint_samples": int(joint_samples),
+            "layers": int(layers),
+            "angles": int(angles),
+            "radial": int(radial),
+            "slice_resolution": int(slice_resolution),
+        },
+    )
