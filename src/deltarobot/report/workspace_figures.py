@@ -24,7 +24,7 @@ from matplotlib.collections import QuadMesh
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Rectangle
 
-from ..workspace import Workspace
+from ..workspace import Cylinder, Workspace
 
 MM = 1e3
 CMAP = "viridis"
@@ -52,19 +52,9 @@ def _map(ax: Axes, u: np.ndarray, v: np.ndarray, cond: np.ndarray, kmax: float) 
     return mesh
 
 
-def _slices_figure(ws: Workspace) -> Figure:
-    cyl = ws.cylinder
-    fig = Figure(figsize=(12, 5.5), layout="constrained")
-    FigureCanvasAgg(fig)
-    ax_xy, ax_xz = fig.subplots(1, 2)
-    mesh = _map(ax_xy, ws.xy_x, ws.xy_y, ws.xy_condition, ws.condition_max)
+def _outline_cylinder(ax_xy: Axes, ax_xz: Axes, cyl: Cylinder) -> None:
+    """The cylinder in red: its disc in the top view, its section in the front view."""
     ax_xy.add_patch(Circle((0, 0), cyl.radius * MM, fill=False, color="red", lw=1.5))
-    ax_xy.set(
-        xlabel="x [mm]",
-        ylabel="y [mm]",
-        title=f"XY slice at z = {ws.xy_z * MM:.0f} mm",
-    )
-    _map(ax_xz, ws.xz_x, ws.xz_z, ws.xz_condition, ws.condition_max)
     ax_xz.add_patch(
         Rectangle(
             (-cyl.radius * MM, cyl.z_min * MM),
@@ -75,10 +65,25 @@ def _slices_figure(ws: Workspace) -> Figure:
             lw=1.5,
         )
     )
+
+
+def _slices_figure(ws: Workspace) -> Figure:
+    cyl = ws.cylinder
+    fig = Figure(figsize=(12, 5.5), layout="constrained")
+    FigureCanvasAgg(fig)
+    ax_xy, ax_xz = fig.subplots(1, 2)
+    mesh = _map(ax_xy, ws.xy_x, ws.xy_y, ws.xy_condition, ws.condition_max)
+    ax_xy.set(
+        xlabel="x [mm]",
+        ylabel="y [mm]",
+        title=f"XY slice at z = {ws.xy_z * MM:.0f} mm",
+    )
+    _map(ax_xz, ws.xz_x, ws.xz_z, ws.xz_condition, ws.condition_max)
     rho = np.where(ws.layer_radius > 0, ws.layer_radius, np.nan)  # no disc: no line
     for sign in (-1.0, 1.0):
         ax_xz.plot(sign * rho * MM, ws.layer_z * MM, color="orange", lw=0.8, ls=":")
     ax_xz.set(xlabel="x [mm]", ylabel="z [mm]", title="XZ slice at y = 0")
+    _outline_cylinder(ax_xy, ax_xz, cyl)
     fig.colorbar(mesh, ax=[ax_xy, ax_xz], label="dexterity 1/κ(J)", shrink=0.85)
     fig.suptitle(
         f"{ws.robot.name}: usable where κ ≤ {ws.condition_max:g} (dashed); cylinder "
@@ -97,22 +102,12 @@ def _samples_figure(ws: Workspace) -> Figure:
     FigureCanvasAgg(fig)
     ax_xy, ax_xz = fig.subplots(1, 2)
     sc = ax_xy.scatter(p[order, 0], p[order, 1], c=dex[order], s=2, cmap=CMAP, vmin=0, vmax=1, lw=0)
-    ax_xy.add_patch(Circle((0, 0), cyl.radius * MM, fill=False, color="red", lw=1.5))
     ax_xy.set(xlabel="x [mm]", ylabel="y [mm]", title="joint-space samples, top view")
     ax_xy.set_aspect("equal")
     ax_xz.scatter(p[order, 0], p[order, 2], c=dex[order], s=2, cmap=CMAP, vmin=0, vmax=1, lw=0)
-    ax_xz.add_patch(
-        Rectangle(
-            (-cyl.radius * MM, cyl.z_min * MM),
-            cyl.diameter * MM,
-            cyl.height * MM,
-            fill=False,
-            color="red",
-            lw=1.5,
-        )
-    )
     ax_xz.set(xlabel="x [mm]", ylabel="z [mm]", title="joint-space samples, front view")
     ax_xz.set_aspect("equal")
+    _outline_cylinder(ax_xy, ax_xz, cyl)
     fig.colorbar(sc, ax=[ax_xy, ax_xz], label="dexterity 1/κ(J)", shrink=0.85)
     fig.suptitle(f"{ws.robot.name}: {len(p)} elbow-out poses within the joint limits")
     return fig
