@@ -32,14 +32,16 @@ from typing import Any
 import numpy as np
 import tomli_w
 
+from .._validate import integer
 from ..scenarios import Scenario
 from . import store as _store
 from .backends import Backend, LocalBackend
 from .batch import DEFAULT_CHUNK
-from .cost import CostWeights, point_summary
+from .cost import CostWeights
 from .errors import StudyError
 from .gains import base_controller, check_keys, gain_value, scenario_with_gains
-from .plans import GainPlan, chunks
+from .objective import Objective
+from .plans import GainPlan
 from .sampling import parse_number, parse_vary, spec_texts
 
 METHODS = ("nelder-mead", "differential-evolution")
@@ -111,84 +113,6 @@ def parse_bounds(items: Sequence[str]) -> dict[str, tuple[float, float]]:
     return out
 
 
-class _Objective:
-    """Cost of gain vectors, each evaluation recorded as it finishes."""
-
-    def __init__(
-        self,
-        base: Scenario,
-        name: str,
-        ctrl: Any,
-        keys: tuple[str, ...],
-        specs: tuple[Any, ...],
-        seed: int,
-        n_samples: int,
-        weights: CostWeights,
-        backend: Backend,
-        chunk: int,
-        store: _store.ResultStore,
-        budget: int,
-        progress: bool,
-    ) -> None:
-        self.base, self.name, self.ctrl, self.keys = base, name, ctrl, keys
-        self.specs, self.seed, self.n_samples = specs, seed, n_samples
-        self.weights, self.backend, self.chunk, self.store = weights, backend, chunk, store
-        self.budget = budget
-        self.evaluations: list[dict[str, Any]] = []
-        self._memo: dict[tuple[float, ...], float] = {}
-        from tqdm import tqdm
-
-        self.bar = tqdm(total=budget, unit="eval", desc="tune", disable=not progress)
-
-    def gains(self, u: np.ndarray) -> dict[str, float]:
-        return {k: float(math.exp(v)) for k, v in zip(self.keys, u, strict=True)}
-
-    def many(self, us: Sequence[np.ndarray]) -> list[float]:
-        """Costs of several log-gain vectors, run as one batch (memoised)."""
-        keys = [tuple(np.round(np.asarray(u, dtype=float), 12)) for u in us]
-        todo = [k for k in dict.fromkeys(keys) if k not in self._memo]
-        room = self.budget - len(self.evaluations)
-        over = todo[max(room, 0) :]
-        todo = todo[: max(room, 0)]
-        for k in over:  # past the budget: not run, so never chosen
-            self._memo.setdefault(k, math.inf)
-        if todo:
-            points = [self.gains(np.asarray(k)) for k in todo]
-            plan = GainPlan.from_points(
-                self.base, self.name, self.ctrl, points, self.specs, self.seed, self.n_samples
-            )
-            rows = [
-                r
-                for rs in self.backend.map(plan, chunks(list(range(plan.n_runs)), self.chunk))
-                for r in rs
-            ]
-            by_point: dict[int, list[dict[str, Any]]] = {}
-            for r in rows:
-                by_point.setdefault(int(r["point"]), []).append(r)
-            records = []
-            for p, k in enumerate(todo):
-                s = point_summary(
-                    by_point[p], self.base.duration, self.base.torque_limit, self.weights
-                )
-                self._memo[k] = s["cost"]
-                rec = {"index": len(self.evaluations), **points[p], **s}
-                self.evaluations.append(rec)
-                records.append(rec)
-            self.store.append(records)
-            self.bar.update(len(records))
-            best = min(e["cost"] for e in self.evaluations)
-            self.bar.set_postfix_str(f"best cost {best:.4g}", refresh=False)
-        return [self._memo[k] for k in keys]
-
-    def __call__(self, u: np.ndarray) -> float:
-        return self.many([u])[0]
-
-    def vectorised(self, x: np.ndarray) -> np.ndarray:
-        """differential_evolution's vectorised call: ``x`` (D, S) -> (S,)."""
-        arr = np.atleast_2d(np.asarray(x, dtype=float))
-        return np.asarray(self.many([arr[:, i] for i in range(arr.shape[1])]))
-
-
 def run_tune(
     base: Scenario,
     *,
@@ -246,32 +170,11 @@ def run_tune(
         Unknown method, key or bound, a budget < 2, starting gains outside the bounds
         or not > 0, or existing results in ``out``.
     """
-    from scipy import optimize
-
     if method not in METHODS:
         raise StudyError(f"--method {method!r} is not known; choose one of {', '.join(METHODS)}")
-    if isinstance(budget, bool) or not isinstance(budget, int) or budget < 2:
-        raise StudyError(f"--budget must be a whole number >= 2 evaluations, got {budget!r}")
+    integer(budget, "--budget", low=2, error=StudyError)
     name, ctrl = base_controller(base, controller)
-    tuned_keys = tuple(keys) if keys else DEFAULT_KEYS.get(type(ctrl).__name__, ())
-    if not tuned_keys:
-        raise StudyError(f"give the gains to tune with --gains for controller {name!r}")
-    check_keys(ctrl, name, tuned_keys)
-    bnd = dict(bounds) if isinstance(bounds, Mapping) else parse_bounds(bounds)
-    check_keys(ctrl, name, bnd)
-    extra = sorted(set(bnd) - set(tuned_keys))
-    if extra:
-        raise StudyError(f"--bounds for {extra}, which are not tuned (--gains {tuned_keys})")
-    start = {k: gain_value(ctrl, k) for k in tuned_keys}
-    lo, hi = [], []
-    for k in tuned_keys:
-        if not start[k] > 0:
-            raise StudyError(f"the starting gain {k} = {start[k]!r} must be > 0 (log search)")
-        a, b = bnd.get(k, (start[k] / 10.0, start[k] * 10.0))
-        if not a <= start[k] <= b:
-            raise StudyError(f"the starting gain {k} = {start[k]:.4g} is outside --bounds {a}:{b}")
-        lo.append(math.log(a))
-        hi.append(math.log(b))
+    tuned_keys, start, lo, hi = _search_space(ctrl, name, keys, bounds)
     specs = parse_vary(vary)
     w = weights or CostWeights()
     folder = Path(out)
@@ -296,7 +199,7 @@ def run_tune(
     backend = backend or LocalBackend()
     # checks the base and the samples before the search starts
     GainPlan.from_points(base, name, ctrl, [start], specs, int(seed), int(n_samples))
-    obj = _Objective(
+    obj = Objective(
         base,
         name,
         ctrl,
@@ -315,44 +218,40 @@ def run_tune(
     t0 = time.perf_counter()
     try:
         start_cost = obj(u0)
-        if method == "nelder-mead":
-            d = len(tuned_keys)
-            simplex = np.tile(u0, (d + 1, 1))
-            for i in range(d):
-                step = math.log(2.0)
-                simplex[i + 1, i] += step if u0[i] + step <= hi[i] else -step
-            optimize.minimize(
-                obj,
-                u0,
-                method="Nelder-Mead",
-                bounds=list(zip(lo, hi, strict=True)),
-                options={
-                    "maxfev": budget - 1,
-                    "initial_simplex": simplex,
-                    "xatol": 1e-3,
-                    "fatol": 1e-6,
-                },
-            )
-        else:
-            d = len(tuned_keys)
-            popsize = max(4, min(15, (budget - 1) // (2 * d) or 1))
-            maxiter = max(1, (budget - 1) // (popsize * d) - 1)
-            optimize.differential_evolution(
-                obj.vectorised,
-                list(zip(lo, hi, strict=True)),
-                popsize=popsize,
-                maxiter=maxiter,
-                seed=int(seed),
-                x0=u0,
-                polish=False,
-                vectorized=True,
-                updating="deferred",
-                tol=0.0,
-            )
+        _minimise(obj, method, u0, lo, hi, budget, int(seed))
     finally:
         obj.bar.close()
     wall = time.perf_counter() - t0
-    evals = obj.evaluations
+    return _write_outputs(
+        folder,
+        base,
+        name,
+        ctrl,
+        obj.evaluations,
+        start,
+        start_cost,
+        method,
+        n_samples,
+        figures,
+        wall,
+    )
+
+
+def _write_outputs(
+    folder: Path,
+    base: Scenario,
+    name: str,
+    ctrl: Any,
+    evals: list[dict[str, Any]],
+    start: dict[str, float],
+    start_cost: float,
+    method: str,
+    n_samples: int,
+    figures: bool,
+    wall: float,
+) -> TuneResult:
+    """``tuned.toml``, ``gains.toml``, the figure and ``report.md``; the result."""
+    tuned_keys = tuple(start)
     best = min(evals, key=lambda e: (e["cost"], e["index"]))
     best_gains = {k: float(best[k]) for k in tuned_keys}
     tuned = scenario_with_gains(base, name, ctrl, best_gains)
@@ -378,6 +277,82 @@ def run_tune(
     )
     (folder / "report.md").write_text(report_markdown(result, name, method, n_samples, figs))
     return result
+
+
+def _search_space(
+    ctrl: Any,
+    name: str,
+    keys: Sequence[str] | None,
+    bounds: Sequence[str] | Mapping[str, tuple[float, float]],
+) -> tuple[tuple[str, ...], dict[str, float], list[float], list[float]]:
+    """The tuned keys, their starting gains and the log-bounds ``lo``, ``hi`` of each."""
+    tuned_keys = tuple(keys) if keys else DEFAULT_KEYS.get(type(ctrl).__name__, ())
+    if not tuned_keys:
+        raise StudyError(f"give the gains to tune with --gains for controller {name!r}")
+    check_keys(ctrl, name, tuned_keys)
+    bnd = dict(bounds) if isinstance(bounds, Mapping) else parse_bounds(bounds)
+    check_keys(ctrl, name, bnd)
+    extra = sorted(set(bnd) - set(tuned_keys))
+    if extra:
+        raise StudyError(f"--bounds for {extra}, which are not tuned (--gains {tuned_keys})")
+    start = {k: gain_value(ctrl, k) for k in tuned_keys}
+    lo, hi = [], []
+    for k in tuned_keys:
+        if not start[k] > 0:
+            raise StudyError(f"the starting gain {k} = {start[k]!r} must be > 0 (log search)")
+        a, b = bnd.get(k, (start[k] / 10.0, start[k] * 10.0))
+        if not a <= start[k] <= b:
+            raise StudyError(f"the starting gain {k} = {start[k]:.4g} is outside --bounds {a}:{b}")
+        lo.append(math.log(a))
+        hi.append(math.log(b))
+    return tuned_keys, start, lo, hi
+
+
+def _minimise(
+    obj: Objective,
+    method: str,
+    u0: np.ndarray,
+    lo: list[float],
+    hi: list[float],
+    budget: int,
+    seed: int,
+) -> None:
+    """Run the search of ``method`` on ``obj`` (which records every evaluation)."""
+    from scipy import optimize
+
+    d = len(u0)
+    if method == "nelder-mead":
+        simplex = np.tile(u0, (d + 1, 1))
+        for i in range(d):
+            step = math.log(2.0)
+            simplex[i + 1, i] += step if u0[i] + step <= hi[i] else -step
+        optimize.minimize(
+            obj,
+            u0,
+            method="Nelder-Mead",
+            bounds=list(zip(lo, hi, strict=True)),
+            options={
+                "maxfev": budget - 1,
+                "initial_simplex": simplex,
+                "xatol": 1e-3,
+                "fatol": 1e-6,
+            },
+        )
+    else:
+        popsize = max(4, min(15, (budget - 1) // (2 * d) or 1))
+        maxiter = max(1, (budget - 1) // (popsize * d) - 1)
+        optimize.differential_evolution(
+            obj.vectorised,
+            list(zip(lo, hi, strict=True)),
+            popsize=popsize,
+            maxiter=maxiter,
+            seed=seed,
+            x0=u0,
+            polish=False,
+            vectorized=True,
+            updating="deferred",
+            tol=0.0,
+        )
 
 
 def report_markdown(
