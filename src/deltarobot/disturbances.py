@@ -16,35 +16,24 @@ both act inside the compiled loop (docs/simulator.md).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._validate import nonnegative, positive, real
 from .robot import DeltaRobot
+from .units import NEWTON_INCH
 
 FloatArray = NDArray[np.float64]
 
-#: 1 N·in in N·m
-NEWTON_INCH = 0.0254
 
-
-def _finite(obj: object, field: str, low: float | None = None, *, strict: bool = False) -> float:
-    """``obj.field`` as a finite float (>= low, or > low if strict), stored back."""
-    value = getattr(obj, field)
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        x = math.nan
-    bound = "" if low is None else f" {'>' if strict else '>='} {low:g}"
-    ok = not isinstance(value, bool) and math.isfinite(x)
-    if ok and low is not None:
-        ok = x > low if strict else x >= low
-    if not ok:
-        raise ValueError(
-            f"{type(obj).__name__}.{field} must be a finite number{bound}, got {value!r}"
-        )
+def _checked(obj: object, field: str, check: Callable[..., float] = real, **bounds: Any) -> float:
+    """``obj.field`` checked by ``check`` (a :mod:`deltarobot._validate` function, with
+    ``bounds``) under the name ``Class.field``, stored back as a float."""
+    x = check(getattr(obj, field), f"{type(obj).__name__}.{field}", **bounds)
     object.__setattr__(obj, field, x)
     return x
 
@@ -199,7 +188,7 @@ class ThesisDisturbance:
     scale: float = 1.0
 
     def __post_init__(self) -> None:
-        _finite(self, "scale", 0.0)
+        _checked(self, "scale", nonnegative)
 
     def as_sinusoidal(self) -> SinusoidalDisturbance:
         """This disturbance as a :class:`SinusoidalDisturbance` [N m]."""
@@ -254,12 +243,10 @@ class PayloadSquareWave:
     phase: float = 0.0
 
     def __post_init__(self) -> None:
-        _finite(self, "mass", 0.0)
-        _finite(self, "period", 0.0, strict=True)
-        duty = _finite(self, "duty", 0.0)
-        if duty > 1.0:
-            raise ValueError(f"PayloadSquareWave.duty must be in [0, 1], got {duty!r}")
-        _finite(self, "phase")
+        _checked(self, "mass", nonnegative)
+        _checked(self, "period", positive)
+        _checked(self, "duty", low=0.0, high=1.0)
+        _checked(self, "phase")
 
     def mass_at(self, t: ArrayLike) -> FloatArray:
         """Payload mass [kg], shape (N,), at the times ``t`` (N,) [s].
@@ -302,7 +289,7 @@ class ModelMismatch:
 
     def __post_init__(self) -> None:
         for field in ("mass_scale", "inertia_scale", "damping_scale", "payload"):
-            _finite(self, field, 0.0)
+            _checked(self, field, nonnegative)
 
     def apply(self, robot: DeltaRobot) -> DeltaRobot:
         """A copy of ``robot`` with the factors applied (``robot.replace``).

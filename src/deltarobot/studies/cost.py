@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from .._validate import nonnegative, real
 from .errors import StudyError
 
 
@@ -47,11 +48,10 @@ class CostWeights:
 
     def __post_init__(self) -> None:
         for name in ("rms", "chattering", "torque", "diverged"):
-            v = getattr(self, name)
-            if not (isinstance(v, int | float) and math.isfinite(v) and v >= 0):
-                raise StudyError(f"cost weight {name} must be a finite number >= 0, got {v!r}")
-        if not 0.0 <= self.torque_margin < 1.0:
-            raise StudyError(f"torque_margin must be in [0, 1), got {self.torque_margin!r}")
+            nonnegative(getattr(self, name), f"cost weight {name}", error=StudyError)
+        real(
+            self.torque_margin, "torque_margin", low=0.0, high=1.0, high_open=True, error=StudyError
+        )
 
 
 def parse_weights(text: str | None) -> CostWeights:
