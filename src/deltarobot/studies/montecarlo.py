@@ -14,7 +14,6 @@ makes uncertain (see :mod:`deltarobot.studies.sampling`), runs them on the batch
 
 from __future__ import annotations
 
-import csv
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -24,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from ..scenarios import Scenario
+from . import store as _store
 from .backends import Backend
 from .batch import DEFAULT_CHUNK
 from .errors import StudyError
@@ -193,13 +193,7 @@ def save_scenarios(
 
 def write_summary(summary: Sequence[Mapping[str, Any]], path: Path) -> Path:
     """``summary.csv``."""
-    keys = list(summary[0]) if summary else ["metric"]
-    with open(path, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=keys, lineterminator="\n")
-        w.writeheader()
-        for row in summary:
-            w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in row.items()})
-    return path
+    return _store.write_table(summary, path, empty_header="metric")
 
 
 def _fmt(v: Any, scale: float = 1.0) -> str:

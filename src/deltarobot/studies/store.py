@@ -174,6 +174,18 @@ class ResultStore:
         return [self.rows[i] for i in sorted(self.rows)]
 
 
+def write_table(rows: Sequence[Mapping[str, Any]], path: Path, empty_header: str) -> Path:
+    """A summary table as CSV: the first row's keys as the header (``empty_header``
+    alone if there are no rows), floats written with ``repr`` so they read back exactly."""
+    keys = list(rows[0]) if rows else [empty_header]
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys, lineterminator="\n")
+        w.writeheader()
+        for row in rows:
+            w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in row.items()})
+    return path
+
+
 def read_results(path: Path) -> list[dict[str, Any]]:
     """The rows of a results CSV (a cut last line ignored), by index."""
     with open(path, newline="") as f:

@@ -16,7 +16,6 @@ scenario with the cheapest gains) and ``report.md``.
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import itertools
 import math
@@ -28,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from ..scenarios import Scenario
+from . import store as _store
 from .backends import Backend
 from .batch import DEFAULT_CHUNK
 from .cost import CostWeights, point_summary
@@ -161,13 +161,7 @@ def summarise_points(
 
 def write_points(points: Sequence[Mapping[str, Any]], path: Path) -> Path:
     """``points.csv``."""
-    keys = list(points[0]) if points else ["point"]
-    with open(path, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=keys, lineterminator="\n")
-        w.writeheader()
-        for row in points:
-            w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in row.items()})
-    return path
+    return _store.write_table(points, path, empty_header="point")
 
 
 def definition(plan: GainPlan, axes: Sequence[Axis], weights: CostWeights) -> dict[str, Any]:
