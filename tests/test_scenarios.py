@@ -45,9 +45,15 @@ def test_default_scenario_is_the_thesis_experiment():
         ({"trajectory": {"name": "circle", "radius": -1}}, "radius"),
         ({"robot": {"preset": "thesis", "re": 0.01}}, "re"),
         ({"robot": {"wheel": 3}}, "unknown robot field"),
-        ({"simulation": {"dt": 0.001, "duration": 1.0005}}, "whole number of steps"),
+        (
+            {"simulation": {"dt": 0.001, "duration": 1.0005}},
+            r"duration 1\.0005 s in steps of simulation\.dt = 0\.001 s is 1000\.5, not a whole",
+        ),
         ({"sensor": {"noise_q": 1e-4}}, "sampled controller"),
-        ({"controller": {"mode": "sampled", "period": 0.0015}}, "whole multiple"),
+        (
+            {"controller": {"mode": "sampled", "period": 0.0015}},
+            r"controller\.period 0\.0015 s in steps of simulation\.dt = 0\.001 s is 1\.5, not a",
+        ),
     ],
 )
 def test_bad_scenarios_name_the_key(data, message):

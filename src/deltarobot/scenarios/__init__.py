@@ -1,16 +1,17 @@
-"""Scenarios in TOML: the schema, the built-in files and loading."""
+"""Scenarios in TOML: the record, the built-in files, loading, saving and overrides.
 
-from .schema import (
-    ControllerModel,
-    ControlMode,
-    PlantKind,
-    Scenario,
-    Sensor,
-    build_controller,
-    builtin_names,
-    load_scenario,
-    scenario_from_dict,
-)
+Modules: :mod:`.enums` (the named choices), :mod:`.scenario` (:class:`Scenario`,
+:class:`Sensor`, validated), :mod:`.serialise` (to a TOML dictionary), :mod:`.parse`
+(from one, and from files), :mod:`.controllers` (built-in controllers with gain
+overrides), :mod:`.builtin` (the shipped files), :mod:`.overrides` (``--set``).
+"""
+
+from .builtin import builtin_names
+from .controllers import build_controller
+from .enums import ControllerModel, ControlMode, PlantKind
+from .overrides import apply_overrides, switch_controller
+from .parse import load_scenario, read_scenario_dict, scenario_from_dict
+from .scenario import Scenario, Sensor
 
 __all__ = [
     "ControlMode",
@@ -18,8 +19,11 @@ __all__ = [
     "PlantKind",
     "Scenario",
     "Sensor",
+    "apply_overrides",
     "build_controller",
     "builtin_names",
     "load_scenario",
+    "read_scenario_dict",
     "scenario_from_dict",
+    "switch_controller",
 ]

@@ -1,0 +1,117 @@
+"""Changes to a scenario's TOML dictionary before it is validated: ``--set KEY=VALUE``
+and ``--controller NAME`` of the command line.
+
+Both act on the dictionary of the file (not on the :class:`Scenario`), so that a bad
+value is reported by :func:`~deltarobot.scenarios.scenario_from_dict` exactly as it would
+be from a file: naming the key, the value and what is allowed.
+"""
+
+from __future__ import annotations
+
+import copy
+import tomllib
+from collections.abc import Iterable
+from typing import Any
+
+from ..errors import ScenarioError
+from .controllers import gain_names
+from .parse import TOP_LEVEL_KEYS
+
+EXAMPLE = "e.g. controller.gains.k=400, simulation.duration=4 or trajectory.name=figure8"
+
+
+def parse_value(text: str) -> Any:
+    """``text`` read as a TOML value (``400``, ``1e-3``, ``inf``, ``true``, ``[0.01, 0, 0]``,
+    ``"x"``), or the bare string itself where it is none (``figure8``)."""
+    try:
+        parsed = tomllib.loads(f"v = {text}")
+    except tomllib.TOMLDecodeError:
+        return text
+    return parsed["v"] if set(parsed) == {"v"} else text
+
+
+def parse_item(item: str) -> tuple[tuple[str, ...], Any]:
+    """``"a.b.c=VALUE"`` as the key path ``("a", "b", "c")`` and the parsed value.
+
+    Raises
+    ------
+    ScenarioError
+        No ``=``, an empty key or an empty part of the path, or an unknown top-level key.
+    """
+    key, sep, text = item.partition("=")
+    path = tuple(part.strip() for part in key.split("."))
+    if not sep or not all(path):
+        raise ScenarioError(f"--set {item!r}: expected KEY=VALUE with a dotted KEY, {EXAMPLE}")
+    if path[0] not in TOP_LEVEL_KEYS:
+        raise ScenarioError(
+            f"--set {item!r}: unknown top-level key {path[0]!r}; "
+            f"allowed: {', '.join(sorted(TOP_LEVEL_KEYS))}"
+        )
+    return path, parse_value(text.strip())
+
+
+def set_key(data: dict[str, Any], path: tuple[str, ...], value: Any, item: str = "") -> None:
+    """Set ``data[path[0]][path[1]]... = value`` in place, creating missing tables.
+
+    Raises
+    ------
+    ScenarioError
+        A part of the path other than the last is a value, not a table.
+    """
+    node = data
+    for depth, part in enumerate(path[:-1]):
+        child = node.setdefault(part, {})
+        if not isinstance(child, dict):
+            where = ".".join(path[: depth + 1])
+            raise ScenarioError(
+                f"--set {item or '.'.join(path)!r}: {where} is a value ({child!r}), not a table"
+            )
+        node = child
+    node[path[-1]] = value
+
+
+def apply_overrides(data: dict[str, Any], items: Iterable[str]) -> dict[str, Any]:
+    """A copy of the scenario dictionary ``data`` with each ``KEY=VALUE`` of ``items`` set.
+
+    KEY is a dotted path into the TOML tables (``controller.gains.k``); VALUE is read
+    as a TOML value, else taken as a bare string. Later items win. The result is not
+    validated: pass it to :func:`~deltarobot.scenarios.scenario_from_dict`.
+
+    Raises
+    ------
+    ScenarioError
+        A malformed item or an unknown top-level key.
+    """
+    out = copy.deepcopy(data)
+    for item in items:
+        path, value = parse_item(item)
+        set_key(out, path, value, item)
+    return out
+
+
+def switch_controller(data: dict[str, Any], name: str) -> tuple[dict[str, Any], str | None]:
+    """A copy of ``data`` running the built-in controller ``name``, and a note or None.
+
+    The file's ``[controller.gains]`` are kept when every key is a gain of ``name``;
+    otherwise they are dropped and the note says so.
+
+    Raises
+    ------
+    ScenarioError
+        Unknown controller.
+    """
+    allowed = gain_names(name)
+    out = copy.deepcopy(data)
+    ctrl = out.get("controller")
+    if not isinstance(ctrl, dict):
+        ctrl = out["controller"] = {}
+    ctrl["name"] = name
+    gains = ctrl.get("gains")
+    if not isinstance(gains, dict) or not gains or set(gains) <= allowed:
+        return out, None
+    del ctrl["gains"]
+    foreign = ", ".join(sorted(set(gains) - allowed))
+    return out, (
+        f"--controller {name} replaces the file's [controller.gains] "
+        f"({', '.join(gains)}) with its own: {foreign} not gain(s) of {name}"
+    )

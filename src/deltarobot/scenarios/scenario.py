@@ -1,0 +1,202 @@
+"""The :class:`Scenario` and :class:`Sensor` records, each validated at construction."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from .._validate import integer, is_real, nonnegative, positive, real
+from ..control import Controller
+from ..disturbances import ModelMismatch, PayloadSquareWave, ThesisDisturbance
+from ..dynamics.friction import Friction
+from ..errors import ScenarioError
+from ..robot import DeltaRobot
+from ..timing import Timing, whole_multiple
+from ..trajectories import Trajectory
+from .controllers import build_controller
+from .enums import ControllerModel, ControlMode, PlantKind
+from .serialise import scenario_to_dict, to_toml
+
+
+@dataclass(frozen=True)
+class Sensor:
+    """Measurement chain of a sampled controller.
+
+    noise_q [rad] and noise_dq [rad/s]: standard deviations of white noise on the
+    measured angles and rates; counts_per_rev: encoder resolution (0 for none);
+    delay [s]: a whole number of control periods; seed: of the noise generator.
+    """
+
+    noise_q: float = 0.0
+    noise_dq: float = 0.0
+    counts_per_rev: int = 0
+    delay: float = 0.0
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        for name, unit in (("noise_q", "rad"), ("noise_dq", "rad/s"), ("delay", "s")):
+            value = nonnegative(
+                getattr(self, name), f"sensor.{name}", unit=unit, error=ScenarioError
+            )
+            object.__setattr__(self, name, value)
+        for name in ("counts_per_rev", "seed"):
+            value = integer(getattr(self, name), f"sensor.{name}", low=0, error=ScenarioError)
+            object.__setattr__(self, name, value)
+
+    @property
+    def active(self) -> bool:
+        """Whether the chain changes the measurement at all."""
+        return bool(self.noise_q or self.noise_dq or self.counts_per_rev or self.delay)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """One closed-loop experiment, fully specified. Vary it with :func:`dataclasses.replace`.
+
+    ``torque_limit`` is the scenario's own actuator limit, kept as given;
+    :attr:`effective_torque_limit` is the one that acts (the tighter of it and the
+    robot's). :attr:`timing` is the loop's time grid.
+
+    Raises
+    ------
+    ScenarioError
+        An inconsistent combination, e.g. a sampling period that is not a whole
+        number of steps, or sensor effects on a continuous controller.
+    """
+
+    name: str
+    robot: DeltaRobot
+    controller: Controller
+    trajectory: Trajectory
+    plant: PlantKind = PlantKind.RIGID
+    controller_model: ControllerModel = ControllerModel.LUMPED
+    mode: ControlMode = ControlMode.CONTINUOUS
+    control_period: float = 1e-3
+    duration: float = 10.0
+    dt: float = 1e-3
+    disturbance: ThesisDisturbance | None = field(default_factory=ThesisDisturbance)
+    payload: PayloadSquareWave | None = None
+    mismatch: ModelMismatch = field(default_factory=ModelMismatch)
+    sensor: Sensor = field(default_factory=Sensor)
+    friction: Friction | None = None
+    initial_error: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    disturbance_phase: tuple[tuple[float, ...], ...] | None = None
+    torque_limit: float = math.inf
+    plant_timestep: float = 2.5e-4
+    description: str = ""
+    controller_name: str = "custom"
+
+    def __post_init__(self) -> None:
+        for key, name in (
+            ("duration", "simulation.duration"),
+            ("dt", "simulation.dt"),
+            ("control_period", "controller.period"),
+            ("plant_timestep", "plant.timestep"),
+        ):
+            value = positive(getattr(self, key), name, unit="s", error=ScenarioError)
+            object.__setattr__(self, key, value)
+        err = tuple(self.initial_error)
+        if len(err) != 3 or not all(is_real(v) and math.isfinite(v) for v in err):
+            raise ScenarioError(
+                f"simulation.initial_error must be 3 finite joint errors [rad], got {err!r}"
+            )
+        object.__setattr__(self, "initial_error", tuple(float(v) for v in err))
+        if self.disturbance_phase is not None:
+            rows = tuple(tuple(float(v) for v in row) for row in self.disturbance_phase)
+            k = len(rows[0]) if rows else 0
+            if len(rows) != 3 or k == 0 or any(len(r) != k for r in rows):
+                raise ScenarioError(
+                    "disturbance.phase_offset must be 3 rows (joints) of one offset per "
+                    f"sinusoid [rad], got {self.disturbance_phase!r}"
+                )
+            object.__setattr__(self, "disturbance_phase", rows)
+        limit = real(
+            self.torque_limit,
+            "simulation.torque_limit",
+            low=0.0,
+            low_open=True,
+            unit="N m",
+            allow_inf=True,
+            error=ScenarioError,
+        )
+        object.__setattr__(self, "torque_limit", limit)
+        if (
+            self.mode is ControlMode.CONTINUOUS
+            and self.sensor.active
+            and self.plant is not PlantKind.MUJOCO
+        ):
+            raise ScenarioError(
+                "sensor noise, quantisation and delay act on a sampled controller: set "
+                "controller.mode = 'sampled' or remove the [sensor] settings"
+            )
+        object.__setattr__(self, "_timing", self._build_timing())
+
+    def _build_timing(self) -> Timing:
+        sampled = self.mode is ControlMode.SAMPLED
+        grid = Timing.build(  # the analytic plants' grid; checked on MuJoCo too (--plant rigid)
+            self.duration,
+            self.dt,
+            sampled=sampled,
+            control_period=self.control_period,
+            delay=self.sensor.delay,
+            step_name="simulation.dt",
+        )
+        if self.plant is not PlantKind.MUJOCO:
+            return grid
+        # MuJoCo: the loop steps at the physics step; a continuous controller runs at every
+        # one (so a sensor delay is a whole number of physics steps), a sampled one every
+        # control period
+        if not sampled and self.sensor.delay:
+            whole_multiple(
+                self.sensor.delay,
+                self.plant_timestep,
+                f"sensor.delay {self.sensor.delay:g} s in steps of plant.timestep "
+                f"= {self.plant_timestep:g} s",
+                minimum=0,
+            )
+        return Timing.build(
+            self.duration,
+            self.plant_timestep,
+            sampled=sampled,
+            control_period=self.control_period,
+            delay=self.sensor.delay,
+            step_name="plant.timestep",
+        )
+
+    @property
+    def timing(self) -> Timing:
+        """The loop's time grid: steps of ``dt`` on the analytic plants, of
+        ``plant_timestep`` on MuJoCo."""
+        timing: Timing = self.__dict__["_timing"]
+        return timing
+
+    @property
+    def effective_torque_limit(self) -> float:
+        """The actuator limit that acts [N m]: the tighter of the scenario's and the robot's."""
+        return min(self.torque_limit, self.robot.torque_limit)
+
+    @property
+    def n_steps(self) -> int:
+        """Number of integration steps of the analytic plants (``duration / dt``)."""
+        return round(self.duration / self.dt)
+
+    @property
+    def control_ratio(self) -> int:
+        """Control period in integration steps ``dt`` (1 for a continuous controller)."""
+        return round(self.control_period / self.dt) if self.mode is ControlMode.SAMPLED else 1
+
+    def with_controller(self, name: str, **gains: Any) -> Scenario:
+        """The same scenario with the built-in controller ``name`` and gain overrides."""
+        return dataclasses.replace(
+            self, controller=build_controller(name, gains), controller_name=name
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """A dictionary that :func:`scenario_from_dict` turns back into this scenario."""
+        return scenario_to_dict(self)
+
+    def to_toml(self) -> str:
+        """The scenario as TOML text."""
+        return to_toml(self.to_dict())
