@@ -10,8 +10,7 @@ import math
 from collections.abc import Callable
 
 from .robot import SQRT3, DeltaRobot
-
-INCH = 0.0254  # m
+from .units import INCH
 
 
 def thesis() -> DeltaRobot:

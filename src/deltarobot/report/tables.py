@@ -7,8 +7,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from ..metrics import Metrics
-
-INCH = 0.0254
+from ..units import INCH
 
 #: the thesis's claims (§5.8, §5.9, §6.1) as numbers in SI
 CLAIM_CONVERGENCE_S = 2.0
@@ -60,6 +59,11 @@ def text_table(header: list[str], rows: list[list[str]]) -> str:
     sep = "  ".join("-" * w for w in widths)
     body = ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)) for r in rows]
     return "\n".join([line, sep, *body])
+
+
+def metrics_text(metrics: Mapping[str, Metrics]) -> str:
+    """The standard metrics table (:func:`metrics_rows`) for the terminal."""
+    return text_table(*metrics_rows(metrics))
 
 
 def markdown_table(header: list[str], rows: list[list[str]]) -> str:
