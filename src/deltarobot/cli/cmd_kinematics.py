@@ -15,47 +15,7 @@ from typing import Any
 import numpy as np
 
 from .. import presets
-
-
-def _finite(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"must be finite, got {text!r}")
-    return value
-
-
-def _positive(text: str) -> float:
-    value = _finite(text)
-    if value <= 0:
-        raise argparse.ArgumentTypeError(f"must be > 0, got {text!r}")
-    return value
-
-
-def _non_negative(text: str) -> float:
-    value = _finite(text)
-    if value < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {text!r}")
-    return value
-
-
-def _condition(text: str) -> float:
-    value = _finite(text)
-    if value <= 1:
-        raise argparse.ArgumentTypeError(f"a condition number bound must be > 1, got {text!r}")
-    return value
-
-
-def _resolution(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if value < 4:
-        raise argparse.ArgumentTypeError(f"must be >= 4, got {text!r}")
-    return value
+from ._args import finite_float, float_above, int_at_least, nonnegative_float, positive_float
 
 
 def _add_preset(parser: argparse.ArgumentParser) -> None:
@@ -75,7 +35,7 @@ def register(subparsers: Any) -> None:
         description="Joint angles (elbow-out) that put the platform centre at X Y Z [m].",
     )
     for axis in "XYZ":
-        ik.add_argument(axis.lower(), metavar=axis, type=_finite, help=f"{axis} [m]")
+        ik.add_argument(axis.lower(), metavar=axis, type=finite_float, help=f"{axis} [m]")
     _add_preset(ik)
     ik.add_argument("--deg", action="store_true", help="print the angles in degrees")
     ik.add_argument("--json", action="store_true", help="print JSON")
@@ -87,7 +47,7 @@ def register(subparsers: Any) -> None:
         description="Platform centre [m] for the joint angles T1 T2 T3 [rad, or --deg].",
     )
     for k in (1, 2, 3):
-        fk.add_argument(f"t{k}", metavar=f"T{k}", type=_finite, help=f"joint {k} angle")
+        fk.add_argument(f"t{k}", metavar=f"T{k}", type=finite_float, help=f"joint {k} angle")
     _add_preset(fk)
     fk.add_argument("--deg", action="store_true", help="the angles are in degrees")
     fk.add_argument("--json", action="store_true", help="print JSON")
@@ -107,21 +67,27 @@ def register(subparsers: Any) -> None:
     ws.add_argument("--out", metavar="DIR", required=True, help="output directory")
     ws.add_argument(
         "--condition-max",
-        type=_condition,
+        type=float_above(1.0),
         default=None,
         help="bound on the condition number of J for the usable set (default 4)",
     )
     ws.add_argument(
         "--min-radius",
-        type=_non_negative,
+        type=nonnegative_float,
         default=0.0,
         help="smallest cylinder radius [m] (default 0)",
     )
     ws.add_argument(
-        "--height", type=_positive, default=None, help="cylinder height [m]: maximise the radius"
+        "--height",
+        type=positive_float,
+        default=None,
+        help="cylinder height [m]: maximise the radius",
     )
     ws.add_argument(
-        "--resolution", type=_resolution, default=50, help="3-D grid points per axis (default 50)"
+        "--resolution",
+        type=int_at_least(4),
+        default=50,
+        help="3-D grid points per axis (default 50)",
     )
     ws.add_argument("--json", action="store_true", help="print the summary as JSON")
     ws.set_defaults(func=run_workspace)

@@ -6,17 +6,17 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from ..report.tables import metrics_rows, text_table
-from .cmd_run import steady_duration
+from ..report.tables import metrics_text
+from ._args import steady_duration
+from ._scenario import add_set_option
 
 
 def _reproduce(args: argparse.Namespace) -> int:
     from ..report.reproduce import reproduce
 
     out = Path(args.out)
-    rep = reproduce(out, duration=args.duration)
-    header, rows = metrics_rows(rep.metrics)
-    print(text_table(header, rows))
+    rep = reproduce(out, duration=args.duration, overrides=args.overrides)
+    print(metrics_text(rep.metrics))
     print(f"report: {out / 'reproduce.md'}")
     return 0
 
@@ -38,4 +38,5 @@ def register(sub: Any) -> None:
         metavar="S",
         help="shorter runs for a quick look [s] (at least 2)",
     )
+    add_set_option(p, "every run (each sets its own controller and plant)")
     p.set_defaults(func=_reproduce)

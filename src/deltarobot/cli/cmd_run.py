@@ -3,91 +3,22 @@
 from __future__ import annotations
 
 import argparse
-import dataclasses
-import math
-import time
 from pathlib import Path
 from typing import Any
 
-from .. import control, trajectories
+from .. import control
 from ..errors import ScenarioError
-from ..metrics import T_STEADY
-from ..report.tables import metrics_rows, precision_claims, text_table
-from ..scenarios import ControlMode, PlantKind, Scenario, builtin_names, load_scenario
+from ..report.tables import metrics_rows, metrics_text, precision_claims, text_table
+from ..scenarios import ControlMode, builtin_names, load_scenario
 from ..sim import simulate
 from ..sim.simulator import effective_scenario
-
-
-def add_scenario_options(p: argparse.ArgumentParser) -> None:
-    """The options shared by every command that runs a scenario."""
-    p.add_argument(
-        "scenario",
-        nargs="?",
-        default="thesis-circle",
-        help="built-in scenario name or path to a TOML file (default: thesis-circle)",
-    )
-    p.add_argument("--trajectory", choices=trajectories.NAMES, help="replace the trajectory")
-    p.add_argument("--plant", choices=[k.value for k in PlantKind], help="replace the plant model")
-    p.add_argument(
-        "--duration",
-        type=steady_duration,
-        metavar="S",
-        help=f"simulated time [s], at least {T_STEADY:g} (the metrics' window starts there)",
-    )
-
-
-def steady_duration(text: str) -> float:
-    """``--duration``: a number of seconds long enough for the steady-state metrics."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number of seconds: {text!r}") from None
-    if not math.isfinite(value) or value <= T_STEADY:
-        raise argparse.ArgumentTypeError(
-            f"--duration {text}: the metrics are over t >= {T_STEADY:g} s, so run longer than "
-            f"that (e.g. {T_STEADY + 1:g})"
-        )
-    return value
-
-
-def scenario_from_args(args: argparse.Namespace) -> Scenario:
-    """The scenario named on the command line with its overrides applied."""
-    sc = load_scenario(args.scenario)
-    changes: dict[str, Any] = {}
-    if args.trajectory:
-        changes["trajectory"] = trajectories.get(args.trajectory)
-    if args.plant:
-        changes["plant"] = PlantKind(args.plant)
-    if args.duration is not None:
-        changes["duration"] = args.duration
-    if not changes:
-        return sc
-    given = ", ".join(
-        f"--{k} {getattr(args, k)}"
-        for k in ("trajectory", "plant", "duration")
-        if getattr(args, k) is not None
-    )
-    changes["description"] = f"{sc.description} [changed on the command line: {given}]"
-    return dataclasses.replace(sc, **changes)
-
-
-def default_out(scenario: Scenario, tag: str) -> Path:
-    """A fresh run folder under ``runs/``."""
-    stamp = time.strftime("%Y%m%d-%H%M%S")
-    base = Path("runs") / f"{stamp}-{scenario.name}-{tag}"
-    path, n = base, 1
-    while path.exists():
-        n += 1
-        path = base.with_name(f"{base.name}-{n}")
-    return path
+from ._scenario import add_scenario_options, default_out, scenario_from_args
 
 
 def _run(args: argparse.Namespace) -> int:
     from ..report.run_report import save_run
 
-    sc = scenario_from_args(args)
-    if args.controller:
-        sc = sc.with_controller(args.controller)
+    sc = scenario_from_args(args, controller=args.controller)
     run = effective_scenario(sc)
     control_text = (
         f"sampled at {1e3 * run.control_period:g} ms"
@@ -102,8 +33,7 @@ def _run(args: argparse.Namespace) -> int:
     result = simulate(sc)
     out = Path(args.out) if args.out else default_out(sc, sc.controller_name)
     save_run(result, sc, out)
-    header, rows = metrics_rows({sc.controller_name: result.metrics})
-    print(text_table(header, rows))
+    print(metrics_text({sc.controller_name: result.metrics}))
     for claim in precision_claims(result.metrics):
         mark = "holds" if claim.holds else "does not hold"
         print(f"  thesis claim: {claim.claim:38s} {mark:14s} {claim.measured}")
@@ -186,7 +116,10 @@ def register(sub: Any) -> None:
     )
     add_scenario_options(p)
     p.add_argument(
-        "--controller", choices=control.NAMES, help="replace the controller (named gain set)"
+        "--controller",
+        choices=control.NAMES,
+        help="replace the controller (named gain set; the file's [controller.gains] are kept "
+        "where they are gains of it, else replaced with a note)",
     )
     p.add_argument("--out", metavar="DIR", help="output folder")
     p.set_defaults(func=_run)

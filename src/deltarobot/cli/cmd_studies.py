@@ -9,7 +9,8 @@ from typing import Any
 
 from .. import control
 from ..scenarios import Scenario
-from .cmd_run import add_scenario_options, default_out, scenario_from_args
+from ._args import int_at_least, positive_int
+from ._scenario import add_scenario_options, default_out, scenario_from_args
 
 
 def _common(p: argparse.ArgumentParser, *, vary: bool = True, resume: bool = True) -> None:
@@ -33,7 +34,9 @@ def _common(p: argparse.ArgumentParser, *, vary: bool = True, resume: bool = Tru
             action="store_true",
             help="complete the study already in --out (runs already there are not repeated)",
         )
-    p.add_argument("--chunk", type=int, default=32, help="runs per compiled batch (default 32)")
+    p.add_argument(
+        "--chunk", type=positive_int, default=32, help="runs per compiled batch (default 32)"
+    )
     p.add_argument("--backend", choices=("local", "ray"), default="local", help="where batches run")
     p.add_argument(
         "--ray-address",
@@ -45,11 +48,9 @@ def _common(p: argparse.ArgumentParser, *, vary: bool = True, resume: bool = Tru
 
 
 def _base(args: argparse.Namespace) -> Scenario:
-    sc = scenario_from_args(args)
     name = getattr(args, "controller", None)
-    if name and getattr(args, "replace_controller", False):
-        sc = sc.with_controller(name)
-    return sc
+    replace = bool(name) and getattr(args, "replace_controller", False)
+    return scenario_from_args(args, controller=name if replace else None)
 
 
 def _out(args: argparse.Namespace, sc: Scenario, tag: str) -> Path:
@@ -76,6 +77,20 @@ def _run_with_backend(args: argparse.Namespace, folder: Path, fn: Any, **kwargs:
         raise
     finally:
         backend.close()
+
+
+def _study(args: argparse.Namespace, sc: Scenario, out: Path, fn: Any, **kwargs: Any) -> Any:
+    """``fn`` with the options every study shares, on the chosen backend."""
+    common: dict[str, Any] = {
+        "base": sc,
+        "vary": args.vary,
+        "seed": args.seed,
+        "out": out,
+        "figures": not args.no_figures,
+    }
+    if hasattr(args, "resume"):
+        common["resume"] = args.resume
+    return _run_with_backend(args, out, fn, **common, **kwargs)
 
 
 def _saved(out: Path) -> int:
@@ -129,20 +144,7 @@ def _montecarlo(args: argparse.Namespace) -> int:
         f"deltarobot montecarlo: {args.n} runs of {sc.name} ({sc.controller_name}, "
         f"{sc.duration:g} s), seed {args.seed}, varying {', '.join(args.vary) or 'nothing'}"
     )
-    res = _run_with_backend(
-        args,
-        out,
-        run_montecarlo,
-        base=sc,
-        n=args.n,
-        seed=args.seed,
-        vary=args.vary,
-        out=out,
-        resume=args.resume,
-        worst=args.worst,
-        rank_by=args.rank_by,
-        figures=not args.no_figures,
-    )
+    res = _study(args, sc, out, run_montecarlo, n=args.n, worst=args.worst, rank_by=args.rank_by)
     _print_metrics(res.summary)
     counts = res.counts
     prog = res.progress
@@ -167,20 +169,15 @@ def _sweep(args: argparse.Namespace) -> int:
     out = _out(args, sc, "sweep")
     from ..studies.cost import parse_weights
 
-    res = _run_with_backend(
+    res = _study(
         args,
+        sc,
         out,
         run_sweep,
-        base=sc,
         grid=args.grid,
         controller=args.controller,
         n_samples=args.samples,
-        vary=args.vary,
-        seed=args.seed,
-        out=out,
-        resume=args.resume,
         weights=parse_weights(args.weights),
-        figures=not args.no_figures,
     )
     print(res.out.joinpath("report.md").read_text())
     print(f"results in {out}/ (results.csv, points.csv, report.md, best.toml, figures/)")
@@ -194,22 +191,18 @@ def _tune(args: argparse.Namespace) -> int:
     sc = _base(args)
     out = _out(args, sc, "tune")
     keys = [k.strip() for k in args.gains.split(",") if k.strip()] if args.gains else None
-    res = _run_with_backend(
+    res = _study(
         args,
+        sc,
         out,
         run_tune,
-        base=sc,
         controller=args.controller,
         keys=keys,
         bounds=args.bounds,
         n_samples=args.samples,
-        vary=args.vary,
-        seed=args.seed,
         budget=args.budget,
         method=args.method,
-        out=out,
         weights=parse_weights(args.weights),
-        figures=not args.no_figures,
     )
     print(res.out.joinpath("report.md").read_text())
     print(f"tuned scenario: {out / 'tuned.toml'} (deltarobot run {out / 'tuned.toml'})")
@@ -221,33 +214,18 @@ def _pareto(args: argparse.Namespace) -> int:
 
     sc = _base(args)
     out = _out(args, sc, "pareto")
-    res = _run_with_backend(
+    res = _study(
         args,
+        sc,
         out,
         run_pareto,
-        base=sc,
         controllers=[c.strip() for c in args.controllers.split(",")],
         grid=args.grid,
         n_samples=args.samples,
-        vary=args.vary,
-        seed=args.seed,
-        out=out,
-        resume=args.resume,
-        figures=not args.no_figures,
     )
     print(res.out.joinpath("pareto.md").read_text())
     print(f"fronts in {out}/ (pareto.md, fronts.csv, pareto.png, one sweep folder per family)")
     return 0
-
-
-def _check_positive(value: str) -> int:
-    try:
-        n = int(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{value!r} is not a whole number") from None
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {n}")
-    return n
 
 
 def register(sub: Any) -> None:
@@ -260,13 +238,15 @@ def register(sub: Any) -> None:
         "report.md, figures and the worst runs as scenario files. Resumable with --resume.",
     )
     _common(p)
-    p.add_argument("--n", type=_check_positive, default=100, help="number of runs (default 100)")
+    p.add_argument("--n", type=positive_int, default=100, help="number of runs (default 100)")
     p.add_argument(
         "--controller",
         choices=control.NAMES,
         help="replace the scenario's controller (named gain set)",
     )
-    p.add_argument("--worst", type=int, default=5, help="worst runs saved as TOML (default 5)")
+    p.add_argument(
+        "--worst", type=int_at_least(0), default=5, help="worst runs saved as TOML (default 5)"
+    )
     p.add_argument(
         "--rank-by",
         default="rms_joint_error_rad",
@@ -292,7 +272,7 @@ def register(sub: Any) -> None:
         help="a gain axis: KEY=A:B:N (linear), KEY=A:B:N:log or KEY=a,b,c; "
         "keys are gain names or epsilon (switching parameter) and lambda",
     )
-    p.add_argument("--samples", type=_check_positive, default=1, help="samples per point")
+    p.add_argument("--samples", type=positive_int, default=1, help="samples per point")
     p.add_argument("--weights", metavar="W", help="cost weights, e.g. rms=1,chattering=0.05")
     p.set_defaults(func=_sweep)
 
@@ -312,8 +292,8 @@ def register(sub: Any) -> None:
         metavar="KEY=A:B",
         help="search range of a gain (default a factor 10 around the start)",
     )
-    p.add_argument("--samples", type=_check_positive, default=4, help="samples per evaluation")
-    p.add_argument("--budget", type=int, default=40, help="cost evaluations (default 40)")
+    p.add_argument("--samples", type=positive_int, default=4, help="samples per evaluation")
+    p.add_argument("--budget", type=positive_int, default=40, help="cost evaluations (default 40)")
     p.add_argument(
         "--method",
         choices=("nelder-mead", "differential-evolution"),
@@ -338,5 +318,5 @@ def register(sub: Any) -> None:
         metavar="FAMILY.KEY=SPEC",
         help="a family's gain axis, e.g. csmc.k_s=0.5:8:5:log (default grids per family)",
     )
-    p.add_argument("--samples", type=_check_positive, default=4, help="samples per point")
+    p.add_argument("--samples", type=positive_int, default=4, help="samples per point")
     p.set_defaults(func=_pareto)

@@ -14,16 +14,7 @@ from typing import Any
 import numpy as np
 
 from .. import presets
-
-
-def _samples(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if value < 2:
-        raise argparse.ArgumentTypeError(f"must be >= 2, got {text!r}")
-    return value
+from ._args import int_at_least
 
 
 def register(subparsers: Any) -> None:
@@ -42,7 +33,10 @@ def register(subparsers: Any) -> None:
     )
     p.add_argument("--out", metavar="DIR", required=True, help="output directory")
     p.add_argument(
-        "--samples", type=_samples, default=401, help="time samples over the 2 s (default 401)"
+        "--samples",
+        type=int_at_least(2),
+        default=401,
+        help="time samples over the 2 s (default 401)",
     )
     p.set_defaults(func=run_torques)
 

@@ -4,22 +4,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from typing import Any
 
 from .. import presets
 from ..errors import DeltaRobotError
-
-
-def _positive_seconds(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a duration in seconds, got {text!r}") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"expected a finite duration > 0 s, got {text!r}")
-    return value
+from ._args import positive_float
 
 
 def register(subparsers: Any) -> None:
@@ -41,11 +31,11 @@ def register(subparsers: Any) -> None:
         "--preset", default="thesis", choices=presets.NAMES, help="robot (default: thesis)"
     )
     parser.add_argument(
-        "--duration", type=_positive_seconds, default=1.0, help="simulated time [s] (default 1)"
+        "--duration", type=positive_float, default=1.0, help="simulated time [s] (default 1)"
     )
     parser.add_argument(
         "--timestep",
-        type=_positive_seconds,
+        type=positive_float,
         default=DEFAULT_TIMESTEP,
         help=f"MuJoCo physics step [s] (default {DEFAULT_TIMESTEP:g}; must divide 1 ms)",
     )

@@ -2,12 +2,20 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import MissingExtraError
 from ..metrics import Metrics
-from ..scenarios import PlantKind, load_scenario
+from ..scenarios import (
+    PlantKind,
+    Scenario,
+    apply_overrides,
+    read_scenario_dict,
+    scenario_from_dict,
+    switch_controller,
+)
 from ..sim import simulate
 from ..sim.result import SimulationResult
 from .figures import compare_figures
@@ -57,21 +65,37 @@ def _chattering_claim(m: dict[str, Metrics], anftsmc: str, csmc: str) -> str:
     )
 
 
-def reproduce(out: str | Path, duration: float | None = None) -> Reproduction:
+def _scenario(
+    name: str, controller: str, plant: PlantKind, duration: float | None, overrides: Sequence[str]
+) -> Scenario:
+    """One run of :data:`RUNS`: the built-in ``name`` with ``controller`` (its own gains),
+    ``plant`` and ``duration``, then ``overrides`` (``--set KEY=VALUE``)."""
+    data, source = read_scenario_dict(name)
+    data, _ = switch_controller(data, controller)
+    data.setdefault("plant", {})["model"] = plant.value
+    if duration is not None:
+        data.setdefault("simulation", {})["duration"] = duration
+    if overrides:
+        data = apply_overrides(data, overrides)
+        source = f"{source} with --set {', '.join(overrides)}"
+    return scenario_from_dict(data, source)
+
+
+def reproduce(
+    out: str | Path, duration: float | None = None, overrides: Sequence[str] = ()
+) -> Reproduction:
     """Run every configuration of :data:`RUNS`, write figures and ``reproduce.md`` into ``out``.
 
     ``duration`` shortens the runs (for quick checks); the claims need at least 2 s.
+    ``overrides`` (``KEY=VALUE`` items, see :func:`~deltarobot.scenarios.apply_overrides`)
+    change every run's scenario.
     """
-    import dataclasses
-
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     results: dict[str, SimulationResult] = {}
     skipped = []
     for label, scenario, controller, plant in RUNS:
-        sc = dataclasses.replace(load_scenario(scenario).with_controller(controller), plant=plant)
-        if duration is not None:
-            sc = dataclasses.replace(sc, duration=duration)
+        sc = _scenario(scenario, controller, plant, duration, overrides)
         try:
             results[label] = simulate(sc)
         except MissingExtraError as exc:  # the MuJoCo row needs the optional extra

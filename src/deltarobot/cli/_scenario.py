@@ -1,0 +1,111 @@
+"""The options of every command that runs a scenario, and the scenario they describe.
+
+``SCENARIO`` (a built-in name or a TOML file), ``--trajectory``, ``--plant``,
+``--duration`` and ``--set KEY=VALUE`` (repeatable) act on the file's TOML dictionary
+before it is validated (:mod:`deltarobot.scenarios.overrides`), so a bad value is
+reported as it would be from a file; ``--controller`` (where a command has it) too.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from .. import trajectories
+from ..metrics import T_STEADY
+from ..scenarios import (
+    PlantKind,
+    Scenario,
+    apply_overrides,
+    read_scenario_dict,
+    scenario_from_dict,
+    switch_controller,
+)
+from ..scenarios.overrides import EXAMPLE, set_key
+from ._args import steady_duration
+
+
+def add_set_option(p: argparse.ArgumentParser, what: str = "the scenario") -> None:
+    """``--set KEY=VALUE``, repeatable."""
+    p.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        dest="overrides",
+        help=f"change a key of {what}'s TOML, {EXAMPLE}; VALUE is a TOML value "
+        "(a bare word is a string); repeat for several (see docs/scenarios.md)",
+    )
+
+
+def add_scenario_options(p: argparse.ArgumentParser) -> None:
+    """The options shared by every command that runs a scenario."""
+    p.add_argument(
+        "scenario",
+        nargs="?",
+        default="thesis-circle",
+        help="built-in scenario name or path to a TOML file (default: thesis-circle)",
+    )
+    p.add_argument("--trajectory", choices=trajectories.NAMES, help="replace the trajectory")
+    p.add_argument("--plant", choices=[k.value for k in PlantKind], help="replace the plant model")
+    p.add_argument(
+        "--duration",
+        type=steady_duration,
+        metavar="S",
+        help=f"simulated time [s], at least {T_STEADY:g} (the metrics' window starts there)",
+    )
+    add_set_option(p)
+
+
+def note(args: argparse.Namespace, text: str) -> None:
+    """A one-line note on stderr, ``deltarobot COMMAND: note: ...``."""
+    print(f"deltarobot {args.command}: note: {text}", file=sys.stderr)
+
+
+def scenario_from_args(args: argparse.Namespace, controller: str | None = None) -> Scenario:
+    """The scenario named on the command line with its changes applied, in this order:
+    ``controller`` (keeping the file's gains where they are the new controller's),
+    ``--trajectory``, ``--plant``, ``--duration``, then each ``--set``.
+
+    Raises
+    ------
+    ScenarioError
+        As for a file, naming the key, the value and what is allowed.
+    """
+    data, source = read_scenario_dict(args.scenario)
+    given = []
+    if controller:
+        data, replaced = switch_controller(data, controller)
+        if replaced:
+            note(args, replaced)
+    for key, path in (
+        ("trajectory", ("trajectory",)),
+        ("plant", ("plant", "model")),
+        ("duration", ("simulation", "duration")),
+    ):
+        value = getattr(args, key, None)
+        if value is not None:
+            set_key(data, path, {"name": value} if key == "trajectory" else value)
+            given.append(f"--{key} {value}")
+    items = list(getattr(args, "overrides", None) or [])
+    if items:
+        data = apply_overrides(data, items)
+        given += [f"--set {item}" for item in items]
+        source = f"{source} with {', '.join(given[-len(items) :])}"
+    if given:
+        description = data.get("description", "")
+        data["description"] = f"{description} [changed on the command line: {', '.join(given)}]"
+    return scenario_from_dict(data, source)
+
+
+def default_out(scenario: Scenario, tag: str) -> Path:
+    """A fresh run folder under ``runs/``."""
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    base = Path("runs") / f"{stamp}-{scenario.name}-{tag}"
+    path, n = base, 1
+    while path.exists():
+        n += 1
+        path = base.with_name(f"{base.name}-{n}")
+    return path
