@@ -15,15 +15,8 @@ from pathlib import Path
 
 from .. import trajectories
 from ..metrics import T_STEADY
-from ..scenarios import (
-    PlantKind,
-    Scenario,
-    apply_overrides,
-    read_scenario_dict,
-    scenario_from_dict,
-    switch_controller,
-)
-from ..scenarios.overrides import EXAMPLE, set_key
+from ..scenarios import PlantKind, Scenario, load_with_overrides
+from ..scenarios.overrides import EXAMPLE
 from ._args import steady_duration
 
 
@@ -74,30 +67,29 @@ def scenario_from_args(args: argparse.Namespace, controller: str | None = None) 
     ScenarioError
         As for a file, naming the key, the value and what is allowed.
     """
-    data, source = read_scenario_dict(args.scenario)
+    values = {}
     given = []
-    if controller:
-        data, replaced = switch_controller(data, controller)
-        if replaced:
-            note(args, replaced)
     for key, path in (
-        ("trajectory", ("trajectory",)),
-        ("plant", ("plant", "model")),
-        ("duration", ("simulation", "duration")),
+        ("trajectory", "trajectory"),
+        ("plant", "plant.model"),
+        ("duration", "simulation.duration"),
     ):
         value = getattr(args, key, None)
         if value is not None:
-            set_key(data, path, {"name": value} if key == "trajectory" else value)
+            values[path] = {"name": value} if key == "trajectory" else value
             given.append(f"--{key} {value}")
     items = list(getattr(args, "overrides", None) or [])
-    if items:
-        data = apply_overrides(data, items)
-        given += [f"--set {item}" for item in items]
-        source = f"{source} with {', '.join(given[-len(items) :])}"
-    if given:
-        description = data.get("description", "")
-        data["description"] = f"{description} [changed on the command line: {', '.join(given)}]"
-    return scenario_from_dict(data, source)
+    given += [f"--set {item}" for item in items]
+    sc, replaced = load_with_overrides(
+        args.scenario,
+        controller=controller,
+        values=values,
+        items=items,
+        changed=f"[changed on the command line: {', '.join(given)}]" if given else "",
+    )
+    if replaced:
+        note(args, replaced)
+    return sc
 
 
 def default_out(scenario: Scenario, tag: str) -> Path:

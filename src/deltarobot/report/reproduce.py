@@ -8,14 +8,7 @@ from pathlib import Path
 
 from ..errors import MissingExtraError
 from ..metrics import Metrics
-from ..scenarios import (
-    PlantKind,
-    Scenario,
-    apply_overrides,
-    read_scenario_dict,
-    scenario_from_dict,
-    switch_controller,
-)
+from ..scenarios import PlantKind, Scenario, load_with_overrides
 from ..sim import simulate
 from ..sim.result import SimulationResult
 from .figures import compare_figures
@@ -70,15 +63,10 @@ def _scenario(
 ) -> Scenario:
     """One run of :data:`RUNS`: the built-in ``name`` with ``controller`` (its own gains),
     ``plant`` and ``duration``, then ``overrides`` (``--set KEY=VALUE``)."""
-    data, source = read_scenario_dict(name)
-    data, _ = switch_controller(data, controller)
-    data.setdefault("plant", {})["model"] = plant.value
+    values: dict[str, object] = {"plant.model": plant.value}
     if duration is not None:
-        data.setdefault("simulation", {})["duration"] = duration
-    if overrides:
-        data = apply_overrides(data, overrides)
-        source = f"{source} with --set {', '.join(overrides)}"
-    return scenario_from_dict(data, source)
+        values["simulation.duration"] = duration
+    return load_with_overrides(name, controller=controller, values=values, items=overrides)[0]
 
 
 def reproduce(

@@ -9,7 +9,7 @@ overrides), :mod:`.builtin` (the shipped files), :mod:`.overrides` (``--set``).
 from .builtin import builtin_names
 from .controllers import build_controller
 from .enums import ControllerModel, ControlMode, PlantKind
-from .overrides import apply_overrides, switch_controller
+from .overrides import apply_overrides, load_with_overrides, switch_controller
 from .parse import load_scenario, read_scenario_dict, scenario_from_dict
 from .scenario import Scenario, Sensor
 
@@ -23,6 +23,7 @@ __all__ = [
     "build_controller",
     "builtin_names",
     "load_scenario",
+    "load_with_overrides",
     "read_scenario_dict",
     "scenario_from_dict",
     "switch_controller",

@@ -10,12 +10,14 @@ from __future__ import annotations
 
 import copy
 import tomllib
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 from ..errors import ScenarioError
 from .controllers import gain_names
-from .parse import TOP_LEVEL_KEYS
+from .parse import TOP_LEVEL_KEYS, read_scenario_dict, scenario_from_dict
+from .scenario import Scenario
 
 EXAMPLE = "e.g. controller.gains.k=400, simulation.duration=4 or trajectory.name=figure8"
 
@@ -115,3 +117,37 @@ def switch_controller(data: dict[str, Any], name: str) -> tuple[dict[str, Any], 
         f"--controller {name} replaces the file's [controller.gains] "
         f"({', '.join(gains)}) with its own: {foreign} not gain(s) of {name}"
     )
+
+
+def load_with_overrides(
+    name_or_path: str | Path,
+    *,
+    controller: str | None = None,
+    values: Mapping[str, Any] | None = None,
+    items: Sequence[str] = (),
+    changed: str = "",
+) -> tuple[Scenario, str | None]:
+    """A scenario file with changes applied to its dictionary before validation, in this
+    order: ``controller`` (:func:`switch_controller`), ``values`` (dotted key → value,
+    already typed), then ``items`` (``KEY=VALUE`` texts, :func:`apply_overrides`).
+    ``changed``, when given, is appended to the description. Returns the scenario and
+    :func:`switch_controller`'s note (None when the file's gains are kept or there are none).
+
+    Raises
+    ------
+    ScenarioError
+        As :func:`~deltarobot.scenarios.load_scenario`, the source named with the
+        ``--set`` items.
+    """
+    data, source = read_scenario_dict(name_or_path)
+    note = None
+    if controller:
+        data, note = switch_controller(data, controller)
+    for key, value in (values or {}).items():
+        set_key(data, tuple(key.split(".")), value)
+    if items:
+        data = apply_overrides(data, items)
+        source = f"{source} with {', '.join(f'--set {item}' for item in items)}"
+    if changed:
+        data["description"] = f"{data.get('description', '')} {changed}"
+    return scenario_from_dict(data, source), note
