@@ -84,7 +84,7 @@ def python_control(sc: dr.Scenario, duration: float) -> float | None:
         ddqd = np.array([np.interp(t, ref.t, ref.ddq[:, j]) for j in range(3)])
         terms = model.terms(q, dq)
         tau, zdot, _ = ctrl.evaluate(t, q, dq, ReferenceSample(qd, dqd, ddqd), z, terms)
-        tau = np.clip(tau, -sc.torque_limit, sc.torque_limit)
+        tau = np.clip(tau, -sc.effective_torque_limit, sc.effective_torque_limit)
         tau_d = dist.torque(np.array([t]))[0] if dist is not None else 0.0
         ddq = plant.forward_dynamics(q, dq, tau + tau_d)
         return np.concatenate([dq, ddq, zdot])

@@ -125,7 +125,7 @@ def test_divergence_raises_with_time_and_state(short):
 
 
 def test_sampled_period_must_be_whole_steps(short):
-    with pytest.raises(ScenarioError, match="whole multiple"):
+    with pytest.raises(ScenarioError, match=r"controller\.period 0\.0015 s .* not a whole number"):
         dataclasses.replace(short, mode=ControlMode.SAMPLED, control_period=0.0015)
 
 
@@ -155,3 +155,12 @@ def test_friction_table_in_a_scenario_file():
     assert again.friction == sc.friction
     with pytest.raises(ScenarioError, match="unknown key"):
         dr.scenarios.scenario_from_dict({"friction": {"viscus": 1.0}}, "test")
+
+
+def test_the_loop_saturates_at_the_effective_torque_limit(short):
+    """A robot limited to 2 N m under a scenario without a limit runs at 2 N m."""
+    robot = dataclasses.replace(short.robot, torque_limit=2.0)
+    sc = dataclasses.replace(short, robot=robot, torque_limit=np.inf)
+    assert sc.torque_limit == np.inf and sc.effective_torque_limit == 2.0
+    tau = simulate(sc).tau
+    assert np.abs(tau).max() == pytest.approx(2.0)  # the start transient saturates

@@ -9,7 +9,7 @@ torques [N m], masses [kg], angles [rad], times [s].
 - :class:`ModelMismatch`: a robot whose masses and inertias differ from the nominal one.
 
 The measurement chain (noise, encoder quantisation, delay) is
-:class:`deltarobot.scenarios.Sensor` and the actuator limit ``Scenario.torque_limit``;
+:class:`deltarobot.scenarios.Sensor` and the actuator limit ``Scenario.effective_torque_limit``;
 both act inside the compiled loop (docs/simulator.md).
 """
 

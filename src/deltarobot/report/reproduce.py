@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import MissingExtraError
 from ..metrics import Metrics
-from ..scenarios import PlantKind, load_scenario
+from ..scenarios import PlantKind, Scenario, load_with_overrides
 from ..sim import simulate
 from ..sim.result import SimulationResult
 from .figures import compare_figures
@@ -57,21 +58,32 @@ def _chattering_claim(m: dict[str, Metrics], anftsmc: str, csmc: str) -> str:
     )
 
 
-def reproduce(out: str | Path, duration: float | None = None) -> Reproduction:
+def _scenario(
+    name: str, controller: str, plant: PlantKind, duration: float | None, overrides: Sequence[str]
+) -> Scenario:
+    """One run of :data:`RUNS`: the built-in ``name`` with ``controller`` (its own gains),
+    ``plant`` and ``duration``, then ``overrides`` (``--set KEY=VALUE``)."""
+    values: dict[str, object] = {"plant.model": plant.value}
+    if duration is not None:
+        values["simulation.duration"] = duration
+    return load_with_overrides(name, controller=controller, values=values, items=overrides)[0]
+
+
+def reproduce(
+    out: str | Path, duration: float | None = None, overrides: Sequence[str] = ()
+) -> Reproduction:
     """Run every configuration of :data:`RUNS`, write figures and ``reproduce.md`` into ``out``.
 
     ``duration`` shortens the runs (for quick checks); the claims need at least 2 s.
+    ``overrides`` (``KEY=VALUE`` items, see :func:`~deltarobot.scenarios.apply_overrides`)
+    change every run's scenario.
     """
-    import dataclasses
-
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     results: dict[str, SimulationResult] = {}
     skipped = []
     for label, scenario, controller, plant in RUNS:
-        sc = dataclasses.replace(load_scenario(scenario).with_controller(controller), plant=plant)
-        if duration is not None:
-            sc = dataclasses.replace(sc, duration=duration)
+        sc = _scenario(scenario, controller, plant, duration, overrides)
         try:
             results[label] = simulate(sc)
         except MissingExtraError as exc:  # the MuJoCo row needs the optional extra

@@ -4,7 +4,8 @@
 :class:`LoopSpec`, a named tuple of arrays and scalars that the compiled kernels take
 as one argument (model / data, as Pinocchio splits them: the work arrays are the
 :class:`~deltarobot.sim.records.Scratch`). It is the only reader of the scenario's
-timing, torque limit and control mode, and :func:`loop_path` the only place that says
+time grid (:attr:`Scenario.timing`), effective torque limit and control mode, and
+:func:`loop_path` the only place that says
 which path runs a scenario. A batch is the same record with a leading run axis on the
 per-run fields (:data:`PER_RUN`), built by :func:`stack_specs`.
 """
@@ -29,7 +30,7 @@ from ..dynamics.rigid import rigid_coefficients
 from ..errors import ScenarioError, SimulationDivergedError
 from ..references import JointReference, joint_reference
 from ..robot import DeltaRobot
-from ..scenarios import ControllerModel, ControlMode, PlantKind, Scenario
+from ..scenarios import ControllerModel, PlantKind, Scenario
 from ..timing import Timing
 from . import records as R
 from .records import PER_RUN, LoopSpec
@@ -65,35 +66,6 @@ def loop_path(scenario: Scenario) -> Path:
     return Path.COMPILED if builtin else Path.GENERIC
 
 
-def loop_timing(scenario: Scenario) -> Timing:
-    """The time grid of ``scenario`` as its path runs it.
-
-    On an analytic plant the loop steps at ``simulation.dt``. On the MuJoCo plant it
-    steps at ``plant.timestep`` and the controller is necessarily sampled: every
-    physics step for a continuous controller, every ``controller.period`` for a
-    sampled one.
-    """
-    sensor_delay = scenario.sensor.delay
-    if scenario.plant is PlantKind.MUJOCO:
-        sampled_period = scenario.mode is ControlMode.SAMPLED
-        return Timing.build(
-            scenario.duration,
-            scenario.plant_timestep,
-            sampled=True,
-            control_period=scenario.control_period if sampled_period else scenario.plant_timestep,
-            delay=sensor_delay,
-            step_name="plant.timestep",
-        )
-    sampled = scenario.mode is ControlMode.SAMPLED
-    return Timing.build(
-        scenario.duration,
-        scenario.dt,
-        sampled=sampled,
-        control_period=scenario.control_period,
-        delay=sensor_delay if sampled else 0.0,
-    )
-
-
 def plant_robot(scenario: Scenario) -> DeltaRobot:
     """The robot that plays the plant: the nominal one changed by the scenario's mismatch."""
     return scenario.mismatch.apply(scenario.robot)
@@ -101,7 +73,7 @@ def plant_robot(scenario: Scenario) -> DeltaRobot:
 
 def half_step_reference(scenario: Scenario) -> JointReference:
     """Joint reference on the half-step grid ``t = k h / 2``, ``k = 0 … 2N`` (checked)."""
-    timing = loop_timing(scenario)
+    timing = scenario.timing
     t = np.arange(2 * timing.n_steps + 1) * (0.5 * timing.step)
     return joint_reference(scenario.robot, scenario.trajectory, t)
 
@@ -159,7 +131,7 @@ def build_spec(scenario: Scenario, reference: JointReference | None = None) -> L
         A combination that no path supports.
     """
     loop_path(scenario)
-    timing = loop_timing(scenario)
+    timing = scenario.timing
     ref = half_step_reference(scenario) if reference is None else reference
     robot = scenario.robot
     plant = plant_robot(scenario)
@@ -194,7 +166,7 @@ def build_spec(scenario: Scenario, reference: JointReference | None = None) -> L
         kind=kind,
         gains=gains,
         nz=nz,
-        torque_limit=float(scenario.torque_limit),
+        torque_limit=float(scenario.effective_torque_limit),
         run=run_settings(scenario, timing),
         dist=disturbance_table(scenario),
         x0=x0,
@@ -258,7 +230,7 @@ def diverged(
 ) -> SimulationDivergedError:
     """The error for a run that stopped at ``step`` (of ``h`` [s]) with loop status ``status``."""
     why = _STATUS_TEXT.get(int(status), f"status {status}")
-    step_s = loop_timing(scenario).step if h is None else h
+    step_s = scenario.timing.step if h is None else h
     return SimulationDivergedError(
         f"scenario {scenario.name!r} with controller {controller_label(scenario)!r} diverged at "
         f"t = {step * step_s:.4f} s: {why}; state q = {np.round(x[0:3], 6).tolist()} rad, "

@@ -73,7 +73,7 @@ class Objective:
             records = []
             for p, k in enumerate(todo):
                 s = point_summary(
-                    by_point[p], self.base.duration, self.base.torque_limit, self.weights
+                    by_point[p], self.base.duration, self.base.effective_torque_limit, self.weights
                 )
                 self._memo[k] = s["cost"]
                 rec = {"index": len(self.evaluations), **points[p], **s}

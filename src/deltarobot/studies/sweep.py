@@ -154,7 +154,7 @@ def summarise_points(
         runs = by_point.get(p, [])
         if not runs:
             continue
-        summary = point_summary(runs, plan.base.duration, plan.base.torque_limit, weights)
+        summary = point_summary(runs, plan.base.duration, plan.base.effective_torque_limit, weights)
         out.append({"point": p, **plan.point(p), **summary, "samples": len(runs)})
     return out
 
