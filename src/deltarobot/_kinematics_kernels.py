@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from ._jit import njit, njit_kernel
+from ._jit import njit, njit_kernel, njit_parallel, prange
 
 COS_PHI = np.array([1.0, -0.5, -0.5])
 SIN_PHI = np.array([0.0, math.sqrt(3.0) / 2.0, -math.sqrt(3.0) / 2.0])
@@ -181,12 +181,22 @@ def kinematic_state(geom, theta, dtheta, work, p, jac, jac_dot, sing_tol):
     -------
     int : OK, UNREACHABLE, DEGENERATE or DIRECT_SINGULAR.
     """
+    status = position_jacobian(geom, theta, work, p, jac, sing_tol)
+    if status != OK:
+        return status
+    jacobian_rate(work, jac, dtheta, jac_dot)
+    return OK
+
+
+@njit_kernel
+def position_jacobian(geom, theta, work, p, jac, sing_tol):
+    """The position ``p`` and Jacobian ``J`` of :func:`kinematic_state`, leaving in ``work``
+    what :func:`jacobian_rate` needs; returns the same status."""
     c = work[W_C]
     u = work[W_U]
     w = work[W_W]
     a = work[W_A]
     ainv = work[W_AINV]
-    tmp = work[W_T]
     re = geom[3]
     sphere_centres(geom, theta, c, u, w)
     status = fk_from_centres(re, c, p)
@@ -204,6 +214,17 @@ def kinematic_state(geom, theta, dtheta, work, p, jac, jac_dot, sing_tol):
         bii = a[i, 0] * u[i, 0] + a[i, 1] * u[i, 1] + a[i, 2] * u[i, 2]
         for k in range(3):
             jac[k, i] = ainv[k, i] * bii
+    return OK
+
+
+@njit_kernel
+def jacobian_rate(work, jac, dtheta, jac_dot):
+    """``J̇`` along ``θ̇`` from the ``work`` and ``J`` of :func:`position_jacobian`."""
+    u = work[W_U]
+    w = work[W_W]
+    a = work[W_A]
+    ainv = work[W_AINV]
+    tmp = work[W_T]
     # ṗ = J θ̇
     pd0 = jac[0, 0] * dtheta[0] + jac[0, 1] * dtheta[1] + jac[0, 2] * dtheta[2]
     pd1 = jac[1, 0] * dtheta[0] + jac[1, 1] * dtheta[1] + jac[1, 2] * dtheta[2]
@@ -221,7 +242,6 @@ def kinematic_state(geom, theta, dtheta, work, p, jac, jac_dot, sing_tol):
     for m in range(3):
         for k in range(3):
             jac_dot[m, k] = ainv[m, 0] * tmp[0, k] + ainv[m, 1] * tmp[1, k] + ainv[m, 2] * tmp[2, k]
-    return OK
 
 
 # --- batch loops behind the vectorised API -------------------------------------------
@@ -276,3 +296,104 @@ def thesis_jacobians_batch(geom, theta, jp_out, jt_out, status_out):
             jt_out[n, i, i] = (
                 jp_out[n, i, 0] * u[i, 0] + jp_out[n, i, 1] * u[i, 1] + jp_out[n, i, 2] * u[i, 2]
             )
+
+
+@njit_kernel
+def smallest_singular_value(a):
+    """Smallest singular value of the 3x3 ``a``: the square root of the smallest
+    eigenvalue of ``aᵀa``, by the closed form for symmetric 3x3 matrices (Smith 1961);
+    absolute error about 1e-8 of the largest singular value near a singular ``a``."""
+    s00 = a[0, 0] * a[0, 0] + a[1, 0] * a[1, 0] + a[2, 0] * a[2, 0]
+    s11 = a[0, 1] * a[0, 1] + a[1, 1] * a[1, 1] + a[2, 1] * a[2, 1]
+    s22 = a[0, 2] * a[0, 2] + a[1, 2] * a[1, 2] + a[2, 2] * a[2, 2]
+    s01 = a[0, 0] * a[0, 1] + a[1, 0] * a[1, 1] + a[2, 0] * a[2, 1]
+    s02 = a[0, 0] * a[0, 2] + a[1, 0] * a[1, 2] + a[2, 0] * a[2, 2]
+    s12 = a[0, 1] * a[0, 2] + a[1, 1] * a[1, 2] + a[2, 1] * a[2, 2]
+    off = s01 * s01 + s02 * s02 + s12 * s12
+    mean = (s00 + s11 + s22) / 3.0
+    d0, d1, d2 = s00 - mean, s11 - mean, s22 - mean
+    spread = math.sqrt((d0 * d0 + d1 * d1 + d2 * d2 + 2.0 * off) / 6.0)
+    if spread == 0.0:
+        return math.sqrt(max(mean, 0.0))
+    b00, b11, b22 = d0 / spread, d1 / spread, d2 / spread
+    b01, b02, b12 = s01 / spread, s02 / spread, s12 / spread
+    det = (
+        b00 * (b11 * b22 - b12 * b12)
+        - b01 * (b01 * b22 - b12 * b02)
+        + b02 * (b01 * b12 - b11 * b02)
+    )
+    r = min(max(0.5 * det, -1.0), 1.0)
+    smallest = mean + 2.0 * spread * math.cos(math.acos(r) / 3.0 + 2.0 * math.pi / 3.0)
+    return math.sqrt(max(smallest, 0.0))
+
+
+#: ``reference_batch`` statuses of a point that IK reaches (unreachable: the leg, 1-3)
+CLOSE_TO_INVERSE, CLOSE_TO_DIRECT, NOT_INVERTIBLE = -1, -2, -3
+
+
+@njit_parallel
+def reference_batch(geom, p, v, a, singularity_tol, q_out, dq_out, ddq_out, status_out):
+    """Joint reference of a platform path, one pass per point (in parallel):
+    ``q = IK(p)``, ``q̇ = J⁻¹ ṗ``, ``q̈ = J⁻¹ (p̈ - J̇ q̇)``, and the singularity checks.
+
+    Parameters
+    ----------
+    geom : (4,) [m]; p, v, a : (N, 3) platform position [m], velocity [m/s] and
+    acceleration [m/s²]; singularity_tol : threshold on the two measures of
+    ``kinematics.singularity_measures`` (``inverse`` = min_i |J_θ,ii| / rf, ``direct`` =
+    the smallest singular value of the unit-row ``J_p``); q_out, dq_out, ddq_out : (N, 3)
+    out [rad], [rad/s], [rad/s²]; status_out : (N,) out: 0, the leg (1-3) that cannot
+    reach the point, ``CLOSE_TO_INVERSE``, ``CLOSE_TO_DIRECT`` (a measure below the
+    threshold) or ``NOT_INVERTIBLE``.
+
+    ``J⁻¹ = B⁻¹ A`` with ``A`` the forearm rows and ``B`` diagonal (module docstring),
+    so no 3x3 system is solved. The direct measure is computed only where its lower
+    bound ``2 |det J_p| / 3`` (``λ_min ≥ 4 det S / tr(S)²`` for ``S = J_pᵀ J_p``,
+    ``tr S = 3``) does not already clear the threshold.
+    """
+    re = geom[3]
+    rf = geom[2]
+    for n in prange(p.shape[0]):
+        work = np.empty((N_WORK, 3, 3))
+        amat = work[W_A]
+        u = work[W_U]
+        jp = np.empty((3, 3))
+        pk = np.empty(3)
+        jac = np.empty((3, 3))
+        jdot = np.empty((3, 3))
+        qn = np.empty(3)
+        dqn = np.empty(3)
+        bii = np.empty(3)
+        st = ik_point(geom, p[n, 0], p[n, 1], p[n, 2], qn)
+        for i in range(3):
+            q_out[n, i] = qn[i]
+        status_out[n] = st
+        if st != OK:
+            continue
+        if position_jacobian(geom, qn, work, pk, jac, 0.0) != OK:
+            status_out[n] = NOT_INVERTIBLE
+            continue
+        inverse = math.inf
+        for i in range(3):
+            bii[i] = amat[i, 0] * u[i, 0] + amat[i, 1] * u[i, 1] + amat[i, 2] * u[i, 2]
+            inverse = min(inverse, abs(bii[i]) / (re * rf))
+            for k in range(3):
+                jp[i, k] = amat[i, k] / re
+        if inverse < singularity_tol:
+            status_out[n] = CLOSE_TO_INVERSE
+            continue
+        det = inv3(jp, jdot)  # jdot as scratch here
+        if 2.0 * abs(det) / 3.0 < singularity_tol and smallest_singular_value(jp) < singularity_tol:
+            status_out[n] = CLOSE_TO_DIRECT
+            continue
+        if inverse == 0.0:
+            status_out[n] = NOT_INVERTIBLE
+            continue
+        for i in range(3):
+            dqn[i] = (amat[i, 0] * v[n, 0] + amat[i, 1] * v[n, 1] + amat[i, 2] * v[n, 2]) / bii[i]
+            dq_out[n, i] = dqn[i]
+        jacobian_rate(work, jac, dqn, jdot)
+        for k in range(3):
+            pk[k] = a[n, k] - (jdot[k, 0] * dqn[0] + jdot[k, 1] * dqn[1] + jdot[k, 2] * dqn[2])
+        for i in range(3):
+            ddq_out[n, i] = (amat[i, 0] * pk[0] + amat[i, 1] * pk[1] + amat[i, 2] * pk[2]) / bii[i]

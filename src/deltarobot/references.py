@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import _kinematics_kernels as K
 from .errors import SingularityError, UnreachableError
-from .kinematics import kinematic_state, singularity_measures
+from .kinematics import singularity_measures
 from .robot import DeltaRobot
 from .trajectories import Trajectory
 
@@ -98,21 +98,30 @@ def _evaluate(trajectory: Trajectory, t: ArrayLike) -> tuple[FloatArray, ...]:
     return tt, p, v, a
 
 
-def _joint_positions(
-    robot: DeltaRobot, t: FloatArray, p: FloatArray, singularity_tol: float
-) -> FloatArray:
-    """IK of every point, or the error that names the first time that fails."""
+def _joint_path(
+    robot: DeltaRobot,
+    t: FloatArray,
+    p: FloatArray,
+    v: FloatArray,
+    a: FloatArray,
+    singularity_tol: float,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """``(q, q̇, q̈)`` of every point (one compiled pass), or the error that names the
+    first time that fails."""
     if not (np.isfinite(singularity_tol) and 0.0 <= singularity_tol < 1.0):
         raise ValueError(f"singularity_tol must be in [0, 1), got {singularity_tol!r}")
     pts = np.ascontiguousarray(p)
-    q = np.empty_like(pts)
+    q, dq, ddq = (np.zeros_like(pts) for _ in range(3))
     status = np.empty(pts.shape[0], dtype=np.int64)
-    K.ik_batch(robot.geometry(), pts, q, status)
+    K.reference_batch(
+        robot.geometry(), pts, np.ascontiguousarray(v), np.ascontiguousarray(a),
+        float(singularity_tol), q, dq, ddq, status,
+    )  # fmt: skip
 
     def where(i: int) -> str:
         return f"at t={t[i]:.6g} s (index {i}), p={np.round(pts[i], 6).tolist()} m"
 
-    bad = np.flatnonzero(status)
+    bad = np.flatnonzero(status > 0)
     if bad.size:
         i = int(bad[0])
         raise UnreachableError(
@@ -129,21 +138,25 @@ def _joint_positions(
             f"needs {q[i, leg]:.6g} rad, allowed [{robot.theta_min:.6g}, "
             f"{robot.theta_max:.6g}] rad ({rows.size} of {t.size} points outside)"
         )
-    try:
-        measures = singularity_measures(robot, q)
-    except SingularityError as exc:
-        raise SingularityError(f"trajectory passes through a singular pose: {exc}") from exc
-    for kind in ("inverse", "direct"):
-        close = np.flatnonzero(measures[kind] < singularity_tol)
+    for code, kind in ((K.CLOSE_TO_INVERSE, "inverse"), (K.CLOSE_TO_DIRECT, "direct")):
+        close = np.flatnonzero(status == code)
         if close.size:
             i = int(close[0])
+            measure = float(singularity_measures(robot, q[i])[kind])
             raise SingularityError(
                 f"trajectory comes too close to {'an' if kind == 'inverse' else 'a'} {kind} "
                 f"singularity of {robot.name!r} "
-                f"{where(i)}: {kind} measure {measures[kind][i]:.3g} < {singularity_tol:g} "
+                f"{where(i)}: {kind} measure {measure:.3g} < {singularity_tol:g} "
                 f"({close.size} of {t.size} points)"
             )
-    return q
+    singular = np.flatnonzero(status == K.NOT_INVERTIBLE)
+    if singular.size:
+        i = int(singular[0])
+        raise SingularityError(
+            f"trajectory passes through a singular pose of {robot.name!r} {where(i)}: the "
+            "Jacobian cannot be inverted"
+        )
+    return q, dq, ddq
 
 
 def check_workspace(
@@ -183,8 +196,8 @@ def check_workspace(
     TypeError
         ``trajectory`` does not provide ``evaluate``, ``period`` and ``duration``.
     """
-    tt, p, _, _ = _evaluate(trajectory, t)
-    _joint_positions(robot, tt, p, singularity_tol)
+    tt, p, v, a = _evaluate(trajectory, t)
+    _joint_path(robot, tt, p, v, a, singularity_tol)
 
 
 def joint_reference(
@@ -217,10 +230,5 @@ def joint_reference(
         As :func:`check_workspace`.
     """
     tt, p, v, a = _evaluate(trajectory, t)
-    q = _joint_positions(robot, tt, p, singularity_tol)
-    _, jac, _ = kinematic_state(robot, q)
-    dq: FloatArray = np.linalg.solve(jac, v[..., None])[..., 0].astype(np.float64, copy=False)
-    _, _, jac_dot = kinematic_state(robot, q, dq)
-    rhs = a - np.einsum("nij,nj->ni", jac_dot, dq)
-    ddq: FloatArray = np.linalg.solve(jac, rhs[..., None])[..., 0].astype(np.float64, copy=False)
+    q, dq, ddq = _joint_path(robot, tt, p, v, a, singularity_tol)
     return JointReference(t=tt, q=q, dq=dq, ddq=ddq, p=p, v=v, a=a)
