@@ -37,14 +37,14 @@ def test_alpha_must_exceed_beta():
 @pytest.mark.parametrize(
     ("field", "value", "pattern"),
     [
-        ("k", 0.0, r"ANFTSMCGains\.k must be > 0, got 0\.0"),
-        ("k1", -1.0, r"k1 must be > 0"),
-        ("k2", 0.0, r"k2 must be > 0"),
-        ("eta", 0.0, r"eta \(η\) must be > 0"),
-        ("lambda1", -0.1, r"lambda1 must be >= 0, got -0\.1"),
-        ("b_hat0", (0.0, -1.0, 0.0), r"b_hat0\[1\] must be >= 0"),
+        ("k", 0.0, r"ANFTSMCGains\.k must be a finite number > 0, got 0\.0"),
+        ("k1", -1.0, r"k1 must be a finite number > 0"),
+        ("k2", 0.0, r"k2 must be a finite number > 0"),
+        ("eta", 0.0, r"eta \(η\) must be a finite number > 0"),
+        ("lambda1", -0.1, r"lambda1 must be a finite number >= 0, got -0\.1"),
+        ("b_hat0", (0.0, -1.0, 0.0), r"b_hat0\[1\] must be a finite number >= 0"),
         ("b_hat0", (0.0, 0.0), r"b_hat0 must hold the 3"),
-        ("k", float("inf"), r"k must be finite"),
+        ("k", float("inf"), r"k must be a finite number"),
         ("switching", "tanh", r"must be a Switching"),
     ],
 )
@@ -54,7 +54,7 @@ def test_anftsmc_gain_errors_name_field_and_value(field, value, pattern):
 
 
 def test_rnftsmc_bounds_must_be_nonnegative():
-    with pytest.raises(ValueError, match=r"RNFTSMCGains\.b2 must be >= 0, got -2"):
+    with pytest.raises(ValueError, match=r"RNFTSMCGains\.b2 must be a finite number >= 0, got -2"):
         RNFTSMCGains(b2=-2)
 
 
@@ -81,13 +81,13 @@ def test_switching_functions_values():
 def test_csmc_and_pd_gains():
     g = CSMCGains(lam=(1, 2, 3), k_pd=0, k_s=[1, 1, 2])
     assert g.lam == (1.0, 2.0, 3.0) and g.k_pd == (0.0, 0.0, 0.0)
-    with pytest.raises(ValueError, match=r"lam \(Λ\)\[1\] must be > 0, got 0"):
+    with pytest.raises(ValueError, match=r"lam \(Λ\)\[1\] must be a finite number > 0, got 0"):
         CSMCGains(lam=(1, 0, 3))
-    with pytest.raises(ValueError, match=r"k_s\[2\] must be >= 0"):
+    with pytest.raises(ValueError, match=r"k_s\[2\] must be a finite number >= 0"):
         CSMCGains(k_s=(1, 1, -1))
     with pytest.raises(ValueError, match=r"scalar or the 3 diagonal entries"):
         CSMCGains(lam=(1, 2))
-    with pytest.raises(ValueError, match=r"PDGains\.kd\[0\] must be >= 0"):
+    with pytest.raises(ValueError, match=r"PDGains\.kd\[0\] must be a finite number >= 0"):
         PDGains(kp=1.0, kd=(-1, 0, 0))
 
 

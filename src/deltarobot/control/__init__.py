@@ -12,7 +12,7 @@ from collections.abc import Callable
 
 from .base import CompiledController, Controller, ModelTerms, ReferenceSample
 from .baselines import ComputedTorque, PDGravity
-from .gains import (
+from .gain_sets import (
     ANFTSMC_DEFAULT,
     ANFTSMC_THESIS,
     COMPUTED_TORQUE_DEFAULT,
@@ -21,15 +21,11 @@ from .gains import (
     KG_IN2_TO_KG_M2,
     PD_DEFAULT,
     RNFTSMC_DEFAULT,
-    ANFTSMCGains,
-    CSMCGains,
-    PDGains,
-    RNFTSMCGains,
-    Switching,
-    SwitchingKind,
 )
+from .gains import ANFTSMCGains, CSMCGains, PDGains, RNFTSMCGains
 from .nftsmc import ANFTSMC, RNFTSMC, Adaptation
 from .smc import CSMC
+from .switching import Switching, SwitchingKind
 
 _FACTORIES: dict[str, Callable[[], CompiledController]] = {
     "csmc": lambda: CSMC(CSMC_DEFAULT),

@@ -4,16 +4,11 @@
 (continuous controller) or at the sample instants (sampled controller). It allocates
 nothing; every intermediate is a scalar.
 
-Gain-vector layouts (float64), built by the ``vector()`` methods of the gains classes:
-
-* ``KIND_PD_GRAVITY``, ``KIND_COMPUTED_TORQUE``: ``[kp(3), kd(3)]``;
-* ``KIND_CSMC``: ``[Λ(3), K_pd(3), K_s(3), sw, sw_param]``;
-* ``KIND_RNFTSMC``: ``[α, β, k1, k2, k, η, b0, b1, b2, sw, sw_param, sw2, sw2_param]``;
-* ``KIND_ANFTSMC``, ``KIND_ANFTSMC_NORM``: as RNFTSMC with ``λ0, λ1, λ2`` in place of
-  ``b0, b1, b2``.
-
-``sw`` is a switching code ``SW_*`` and ``sw_param`` its parameter (see
-:class:`deltarobot.control.gains.Switching`).
+Gain-vector layouts (float64) are declared once below as :class:`~deltarobot._layout.Layout`
+values, :data:`PD`, :data:`CSMC` and :data:`NFTSM` (their tables are in docs/controllers.md);
+the ``PD_*``, ``CS_*`` and ``NF_*`` index constants and the gains classes' ``vector()``
+come from them. ``sw`` is a switching code ``SW_*`` and ``sw_param`` its parameter (see
+:class:`deltarobot.control.switching.Switching`).
 
 Internal states ``z``: none except ANFTSMC, whose estimates are
 ``z = [b̂0_1, b̂0_2, b̂0_3, b̂1_1, b̂1_2, b̂1_3, b̂2_1, b̂2_2, b̂2_3]`` per joint (9 states)
@@ -25,6 +20,7 @@ from __future__ import annotations
 import math
 
 from .._jit import njit_kernel
+from .._layout import Layout, block
 
 # controller kinds
 KIND_PD_GRAVITY = 0
@@ -47,14 +43,57 @@ SW_SATURATION = 1
 SW_TANH = 2
 SW_ARCTAN = 3
 
-# PD / computed torque gain layout
-PD_KP, PD_KD, PD_N = 0, 3, 6
-# CSMC gain layout
-CS_LAM, CS_KPD, CS_KS, CS_SW, CS_SWP, CS_N = 0, 3, 6, 9, 10, 11
-# NFTSMC gain layout (X = known bounds b_i or adaptation rates λ_i)
-NF_ALPHA, NF_BETA, NF_K1, NF_K2, NF_K, NF_ETA = range(6)
-NF_X0, NF_X1, NF_X2, NF_SW, NF_SWP, NF_SW2, NF_SWP2 = range(6, 13)
-NF_N = 13
+#: ``KIND_PD_GRAVITY``, ``KIND_COMPUTED_TORQUE``
+PD = Layout(
+    "PD gains",
+    [
+        block("kp", 3, "N m/rad or 1/s²", "Kp per joint (PD with gravity; computed torque)"),
+        block("kd", 3, "N m s/rad or 1/s", "Kd per joint (PD with gravity; computed torque)"),
+    ],
+)
+PD_KP, PD_KD = PD.indices("kp", "kd")
+PD_N = PD.size
+
+#: ``KIND_CSMC``
+CSMC = Layout(
+    "CSMC gains",
+    [
+        block("lam", 3, "1/s", "Λ, surface slopes, s = ė + Λ e"),
+        block("k_pd", 3, "N m s/rad", "K_pd, linear gain on s"),
+        block("k_s", 3, "N m", "K_s, switching gain"),
+        ("sw", "", "switching code φ (`SW_*`)"),
+        ("sw_param", "", "φ's parameter (Φ, ε or c)"),
+    ],
+)
+CS_LAM, CS_KPD, CS_KS, CS_SW, CS_SWP = CSMC.indices("lam", "k_pd", "k_s", "sw", "sw_param")
+CS_N = CSMC.size
+
+#: ``KIND_RNFTSMC``, ``KIND_ANFTSMC``, ``KIND_ANFTSMC_NORM``; ``x0..x2`` are the known
+#: bounds b_i (RNFTSMC) or the adaptation rates λ_i (ANFTSMC)
+NFTSM = Layout(
+    "NFTSMC gains",
+    [
+        ("alpha", "", "α, exponent on e1, α > β"),
+        ("beta", "", "β, exponent on e2, 1 < β < 2"),
+        ("k1", "rad^(1-α)", "k1, weight of sig(e1)^α"),
+        ("k2", "s^β rad^(1-β)", "k2, weight of sig(e2)^β"),
+        ("k", "1/s²", "k, linear reaching gain"),
+        ("eta", "rad/s²", "η, margin of the switching gain"),
+        ("x0", "rad/s²", "b0 (RNFTSMC) or λ0 (ANFTSMC)"),
+        ("x1", "1/s²", "b1 (RNFTSMC) or λ1 (ANFTSMC)"),
+        ("x2", "1/rad", "b2 (RNFTSMC) or λ2 (ANFTSMC)"),
+        ("sw", "", "switching code φ on s (`SW_*`)"),
+        ("sw_param", "", "φ's parameter"),
+        ("sw2", "", "switching code φ2 on e2 in the equivalent control"),
+        ("sw2_param", "", "φ2's parameter"),
+    ],
+)
+NF_ALPHA, NF_BETA, NF_K1, NF_K2, NF_K, NF_ETA = NFTSM.indices(
+    "alpha", "beta", "k1", "k2", "k", "eta"
+)
+NF_X0, NF_X1, NF_X2 = NFTSM.indices("x0", "x1", "x2")
+NF_SW, NF_SWP, NF_SW2, NF_SWP2 = NFTSM.indices("sw", "sw_param", "sw2", "sw2_param")
+NF_N = NFTSM.size
 
 
 @njit_kernel
@@ -170,20 +209,25 @@ def _csmc(gains, q, dq, qd, dqd, ddqd, m0, c0, g0, tau_out, s_out):
 
 
 @njit_kernel
-def _surface_powers(e1, e2, alpha, beta):
-    """``(|e1|^α, |e1|^(α-1), |e2|^β, |e2|^(β-1), |e2|^(2-β))`` with two ``pow`` calls.
+def _surface(q, dq, qd, dqd, i, alpha, beta, k1, k2):
+    """Joint ``i``'s errors, its sliding variable and the powers the laws need:
+    ``(e2, s, |e1|^(α-1), |e2|^(β-1), |e2|^(2-β))``, with two ``pow`` calls.
 
-    The other powers follow by division, which is exact to an ulp and three times
-    cheaper than ``pow``; every power is 0 at 0 because α > β > 1 > 2 - β > 0.
+    ``s = e1 + k1 sig(e1)^α + k2 sig(e2)^β`` (eq. 4.24). The other powers follow by
+    division, which is exact to an ulp and three times cheaper than ``pow``; every
+    power is 0 at 0 because α > β > 1 > 2 - β > 0.
     """
+    e1 = q[i] - qd[i]
+    e2 = dq[i] - dqd[i]
     ae1 = abs(e1)
     ae2 = abs(e2)
     p1 = ae1 * ae1 if alpha == 2.0 else (ae1**alpha if ae1 > 0.0 else 0.0)
     p1m = p1 / ae1 if ae1 > 0.0 else 0.0
     p2 = ae2**beta if ae2 > 0.0 else 0.0
+    s = e1 + k1 * math.copysign(p1, e1) + k2 * math.copysign(p2, e2)
     if p2 > 0.0:
-        return p1, p1m, p2, p2 / ae2, ae2 * ae2 / p2
-    return p1, p1m, 0.0, 0.0, 0.0
+        return e2, s, p1m, p2 / ae2, ae2 * ae2 / p2
+    return e2, s, p1m, 0.0, 0.0
 
 
 @njit_kernel
@@ -208,10 +252,7 @@ def _nftsmc(kind, gains, q, dq, qd, dqd, ddqd, z, m0, c0, g0, tau_out, zdot_out,
         nq2 = 0.0
         ndq2 = 0.0
         for i in range(3):
-            e1 = q[i] - qd[i]
-            e2 = dq[i] - dqd[i]
-            p1, _, p2, _, _ = _surface_powers(e1, e2, alpha, beta)
-            s = e1 + k1 * math.copysign(p1, e1) + k2 * math.copysign(p2, e2)
+            e2, s, _, _, _ = _surface(q, dq, qd, dqd, i, alpha, beta, k1, k2)
             ns2 += s * s
             ne2 += e2 * e2
             nq2 += q[i] * q[i]
@@ -228,10 +269,7 @@ def _nftsmc(kind, gains, q, dq, qd, dqd, ddqd, z, m0, c0, g0, tau_out, zdot_out,
     a1 = 0.0
     a2 = 0.0
     for i in range(3):
-        e1 = q[i] - qd[i]
-        e2 = dq[i] - dqd[i]
-        p1, p1m, p2, p2m, p2r = _surface_powers(e1, e2, alpha, beta)
-        s = e1 + k1 * math.copysign(p1, e1) + k2 * math.copysign(p2, e2)  # eq. 4.24
+        e2, s, p1m, p2m, p2r = _surface(q, dq, qd, dqd, i, alpha, beta, k1, k2)
         s_out[i] = s
         aq = abs(q[i])
         dq2 = dq[i] * dq[i]

@@ -14,7 +14,7 @@ kernel, so both paths give the same numbers. User controllers implement
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Protocol, runtime_checkable
+from typing import Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -127,17 +127,35 @@ class Controller(Protocol):
 class CompiledController:
     """Base class of the built-in controllers: one compiled kernel behind the protocol.
 
-    Subclasses set ``kind`` (a ``_kernels.KIND_*`` code) and ``name``. Attributes used by
-    the simulator's compiled path: ``kind`` (int), ``gain_vector`` (float64 array),
-    ``n_states`` (int), ``initial_state()``.
+    Subclasses set ``kind`` (a ``_kernels.KIND_*`` code), ``name``, ``gains_type`` (the
+    gains class they take) and ``default_gains``. Attributes used by the simulator's
+    compiled path: ``kind`` (int), ``gain_vector`` (float64 array), ``n_states`` (int),
+    ``initial_state()``.
+
+    Parameters
+    ----------
+    gains : gains_type, optional
+        Default ``default_gains``.
+
+    Raises
+    ------
+    ValueError
+        ``gains`` is not a ``gains_type``.
     """
 
     kind: int
     name: str = "controller"
+    gains_type: ClassVar[type[Any]]
+    default_gains: ClassVar[Any]
 
-    def __init__(self, gains: Any) -> None:
+    def __init__(self, gains: Any = None) -> None:
+        if gains is None:
+            gains = self.default_gains
+        if not isinstance(gains, self.gains_type):
+            needs = self.gains_type.__name__
+            raise ValueError(f"{type(self).__name__} needs {needs}, got {type(gains).__name__}")
         self.gains = gains
-        self._gain_vector = np.ascontiguousarray(gains.vector(), dtype=np.float64)
+        self._gain_vector = np.ascontiguousarray(self.gains.vector(), dtype=np.float64)
         self._gain_vector.setflags(write=False)
 
     @property

@@ -15,35 +15,27 @@ with known ``b_i`` (RNFTSMC) or adapted estimates ``b̂_i`` (ANFTSMC).
 from __future__ import annotations
 
 import enum
+from typing import ClassVar
 
 import numpy as np
 
 from . import _kernels as K
 from .base import CompiledController, FloatArray
-from .gains import ANFTSMC_DEFAULT, RNFTSMC_DEFAULT, ANFTSMCGains, RNFTSMCGains
+from .gain_sets import ANFTSMC_DEFAULT, RNFTSMC_DEFAULT
+from .gains import ANFTSMCGains, RNFTSMCGains
 
 
 class RNFTSMC(CompiledController):
     """Robust NFTSMC with known uncertainty bounds (eq. 4.30). No internal states.
 
-    Parameters
-    ----------
-    gains : RNFTSMCGains, optional
-        Default :data:`deltarobot.control.gains.RNFTSMC_DEFAULT`.
-
-    Raises
-    ------
-    ValueError
-        ``gains`` is not a :class:`RNFTSMCGains`.
+    ``gains``: a :class:`RNFTSMCGains`, default
+    :data:`~deltarobot.control.gain_sets.RNFTSMC_DEFAULT`.
     """
 
     kind = K.KIND_RNFTSMC
     name = "rnftsmc"
-
-    def __init__(self, gains: RNFTSMCGains = RNFTSMC_DEFAULT) -> None:
-        if not isinstance(gains, RNFTSMCGains):
-            raise ValueError(f"RNFTSMC needs RNFTSMCGains, got {type(gains).__name__}")
-        super().__init__(gains)
+    gains_type = RNFTSMCGains
+    default_gains: ClassVar[RNFTSMCGains] = RNFTSMC_DEFAULT
 
 
 class Adaptation(enum.Enum):
@@ -67,7 +59,7 @@ class ANFTSMC(CompiledController):
     Parameters
     ----------
     gains : ANFTSMCGains, optional
-        Default :data:`deltarobot.control.gains.ANFTSMC_DEFAULT`.
+        Default :data:`~deltarobot.control.gain_sets.ANFTSMC_DEFAULT`.
     adaptation : Adaptation or {"per-joint", "norm"}, optional
         Default per joint.
 
@@ -78,14 +70,14 @@ class ANFTSMC(CompiledController):
     """
 
     name = "anftsmc"
+    gains_type = ANFTSMCGains
+    default_gains: ClassVar[ANFTSMCGains] = ANFTSMC_DEFAULT
 
     def __init__(
         self,
         gains: ANFTSMCGains = ANFTSMC_DEFAULT,
         adaptation: Adaptation | str = Adaptation.PER_JOINT,
     ) -> None:
-        if not isinstance(gains, ANFTSMCGains):
-            raise ValueError(f"ANFTSMC needs ANFTSMCGains, got {type(gains).__name__}")
         try:
             self.adaptation = Adaptation(adaptation)
         except ValueError:

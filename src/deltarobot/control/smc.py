@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 from . import _kernels as K
 from .base import CompiledController
-from .gains import CSMC_DEFAULT, CSMCGains
+from .gain_sets import CSMC_DEFAULT
+from .gains import CSMCGains
 
 
 class CSMC(CompiledController):
@@ -12,23 +15,11 @@ class CSMC(CompiledController):
     ``τ = M0 q̈_r + C0 q̇_r + G0 - K_pd s - K_s φ(s)``.
 
     ``C0`` includes the viscous damping, so ``C0 q̇_r`` also covers the thesis's
-    ``F q̇_r`` term. No internal states.
-
-    Parameters
-    ----------
-    gains : CSMCGains, optional
-        Default :data:`deltarobot.control.gains.CSMC_DEFAULT`.
-
-    Raises
-    ------
-    ValueError
-        ``gains`` is not a :class:`CSMCGains`.
+    ``F q̇_r`` term. No internal states. ``gains``: a :class:`CSMCGains`, default
+    :data:`~deltarobot.control.gain_sets.CSMC_DEFAULT`.
     """
 
     kind = K.KIND_CSMC
     name = "csmc"
-
-    def __init__(self, gains: CSMCGains = CSMC_DEFAULT) -> None:
-        if not isinstance(gains, CSMCGains):
-            raise ValueError(f"CSMC needs CSMCGains, got {type(gains).__name__}")
-        super().__init__(gains)
+    gains_type = CSMCGains
+    default_gains: ClassVar[CSMCGains] = CSMC_DEFAULT
