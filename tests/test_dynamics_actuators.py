@@ -129,11 +129,11 @@ def test_preset_is_consistent_with_its_data_sheet():
 def test_unknown_preset_and_validation():
     with pytest.raises(ValueError, match="unknown motor preset 'nope'; choose one of"):
         motor_preset("nope")
-    with pytest.raises(ValueError, match=r"DCMotor\.resistance must be finite and > 0"):
+    with pytest.raises(ValueError, match=r"DCMotor\.resistance must be a finite number > 0"):
         DCMotor(0.0, 1e-3, 0.05, 0.05)
     with pytest.raises(ValueError, match=r"DCMotor\.inductance"):
         DCMotor(1.0, math.nan, 0.05, 0.05)
-    with pytest.raises(ValueError, match=r"DCMotor\.rotor_inertia must be finite and >= 0"):
+    with pytest.raises(ValueError, match=r"DCMotor\.rotor_inertia must be a finite number >= 0"):
         DCMotor(1.0, 1e-3, 0.05, 0.05, rotor_inertia=-1.0)
     with pytest.raises(ValueError, match=r"DCMotor\.gear_ratio"):
         DCMotor(1.0, 1e-3, 0.05, 0.05, gear_ratio=0.0)

@@ -91,16 +91,17 @@ def test_torque_broadcasts_and_checks_shapes():
 @pytest.mark.parametrize(
     ("field", "value", "message"),
     [
-        ("viscous", -0.1, "viscous must be finite and >= 0"),
-        ("coulomb", math.inf, "coulomb must be finite"),
-        ("static", -1.0, "static must be finite and >= 0"),
-        ("stribeck_velocity", 0.0, "stribeck_velocity must be finite and > 0"),
-        ("smoothing_velocity", -1e-3, "smoothing_velocity must be finite and > 0"),
-        ("ripple_amplitude", 1.0, "ripple_amplitude must be < 1"),
-        ("ripple_amplitude", -0.1, "ripple_amplitude must be finite and >= 0"),
-        ("ripple_order", -2.0, "ripple_order must be finite and >= 0"),
-        ("ripple_phase", math.nan, "ripple_phase must be finite"),
-        ("coulomb", "0.3", "coulomb must be finite"),
+        ("viscous", -0.1, "viscous must be a finite number >= 0"),
+        ("coulomb", math.inf, "coulomb must be a finite number"),
+        ("static", -1.0, "static must be a finite number >= 0"),
+        ("stribeck_velocity", 0.0, "stribeck_velocity must be a finite number > 0"),
+        ("smoothing_velocity", -1e-3, "smoothing_velocity must be a finite number > 0"),
+        ("ripple_amplitude", 1.0, r"ripple_amplitude must be a finite number in \[0, 1\)"),
+        ("ripple_amplitude", -0.1, r"ripple_amplitude must be a finite number in \[0, 1\)"),
+        ("ripple_order", -2.0, "ripple_order must be a finite number >= 0"),
+        ("ripple_phase", math.nan, "ripple_phase must be a finite number"),
+        ("coulomb", "0.3", "coulomb must be a finite number"),
+        ("coulomb", True, "coulomb must be a finite number"),  # a bool is not 1 N m
     ],
 )
 def test_validation_names_the_field(field, value, message):

@@ -33,11 +33,26 @@ import numpy as np
 
 from .._jit import njit, njit_kernel
 from .._kinematics_kernels import N_WORK, OK, W_U, W_W, inv3, kinematic_state
+from .._layout import Layout
 from .friction import friction_torque
 
-# indices into the model parameter vector
-P_I_JOINT, P_K_AA, P_K_AB, P_K_BB, P_MG_ELBOW, P_MG_PLATFORM, P_DAMPING, P_G = range(8)
-N_PARAMS = 8
+#: the model coefficient vector (``AnalyticModel.params``); table in docs/dynamics.md
+MODEL = Layout(
+    "model coefficients",
+    [
+        ("i_joint", "kg m²", "I_joint, inertia about each actuated joint (motor, arm, elbow)"),
+        ("k_aa", "kg", "k_aa, mass weight of the elbow velocity v_a, per leg"),
+        ("k_ab", "kg", "k_ab, cross weight of v_a and the platform velocity v_b, per leg"),
+        ("k_bb", "kg", "k_bb, mass translating with the platform"),
+        ("mg_elbow", "kg", "mass whose weight acts at each elbow"),
+        ("mg_platform", "kg", "mass whose weight acts at the platform"),
+        ("damping", "N m s/rad", "c_d, viscous joint damping in C"),
+        ("g", "m/s²", "gravitational acceleration"),
+    ],
+)
+P_I_JOINT, P_K_AA, P_K_AB, P_K_BB = MODEL.indices("i_joint", "k_aa", "k_ab", "k_bb")
+P_MG_ELBOW, P_MG_PLATFORM, P_DAMPING, P_G = MODEL.indices("mg_elbow", "mg_platform", "damping", "g")
+N_PARAMS = MODEL.size
 
 
 @njit_kernel
@@ -46,7 +61,7 @@ def model_terms(geom, params, theta, dtheta, work, p, jac, jdot, m_out, c_out, g
 
     Parameters
     ----------
-    geom : (4,) [m]; params : (N_PARAMS,) model coefficients (see module docstring);
+    geom : (4,) [m]; params : (N_PARAMS,) model coefficients (layout :data:`MODEL`);
     theta, dtheta : (3,) [rad], [rad/s]; work : (N_WORK, 3, 3) scratch;
     p, jac, jdot : outputs of the kinematics (see ``kinematic_state``);
     m_out : (3, 3) [kg m²]; c_out : (3, 3) [N m s/rad], bias = C θ̇; g_out : (3,) [N m],

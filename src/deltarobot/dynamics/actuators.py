@@ -16,7 +16,6 @@ armature voltage and the three currents are states integrated with the robot's.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, replace
 from enum import IntEnum
 
@@ -24,13 +23,30 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._jit import njit
+from .._layout import Layout
+from .._validate import nonnegative, positive
 from ..robot import DeltaRobot
+from ..units import RPM
 
 FloatArray = NDArray[np.float64]
 
-# indices into the motor parameter vector (``DCMotor.params()``)
-M_RESISTANCE, M_INDUCTANCE, M_TORQUE_CONSTANT, M_BACK_EMF, M_GEAR_RATIO, M_MODE = range(6)
-N_MOTOR_PARAMS = 6
+#: the motor parameter vector (``DCMotor.params()``); table in docs/dynamics.md
+MOTOR = Layout(
+    "motor parameters",
+    [
+        ("resistance", "Ω", "R, armature resistance"),
+        ("inductance", "H", "L, armature inductance"),
+        ("torque_constant", "N m/A", "K_m, motor side"),
+        ("back_emf", "V s/rad", "K_b, motor side"),
+        ("gear_ratio", "", "K_r = θ_m / θ"),
+        ("mode", "", "`DriveMode` code: 0 torque, 1 voltage"),
+    ],
+)
+M_RESISTANCE, M_INDUCTANCE, M_TORQUE_CONSTANT = MOTOR.indices(
+    "resistance", "inductance", "torque_constant"
+)
+M_BACK_EMF, M_GEAR_RATIO, M_MODE = MOTOR.indices("back_emf", "gear_ratio", "mode")
+N_MOTOR_PARAMS = MOTOR.size
 
 
 class DriveMode(IntEnum):
@@ -80,15 +96,6 @@ def _current_rate_batch(mparams, voltage, current, dtheta, out):
         motor_current_rate(mparams, voltage[n], current[n], dtheta[n], out[n])
 
 
-def _positive(owner: str, name: str, value: object, unit: str, *, allow_zero: bool = False) -> None:
-    ok = isinstance(value, int | float) and math.isfinite(value)
-    if ok and (value < 0 if allow_zero else value <= 0):  # type: ignore[operator]
-        ok = False
-    if not ok:
-        rel = ">= 0" if allow_zero else "> 0"
-        raise ValueError(f"{owner}.{name} must be finite and {rel} {unit}, got {value!r}")
-
-
 @dataclass(frozen=True)
 class DCMotor:
     """A brushed DC motor behind a rigid, backlash-free gearbox, SI units.
@@ -131,14 +138,14 @@ class DCMotor:
     name: str = "custom"
 
     def __post_init__(self) -> None:
-        _positive("DCMotor", "resistance", self.resistance, "ohm")
-        _positive("DCMotor", "inductance", self.inductance, "H")
-        _positive("DCMotor", "torque_constant", self.torque_constant, "N m/A")
-        _positive("DCMotor", "back_emf_constant", self.back_emf_constant, "V s/rad")
-        _positive("DCMotor", "gear_ratio", self.gear_ratio, "")
-        _positive("DCMotor", "rotor_inertia", self.rotor_inertia, "kg m^2", allow_zero=True)
+        positive(self.resistance, "DCMotor.resistance", unit="ohm")
+        positive(self.inductance, "DCMotor.inductance", unit="H")
+        positive(self.torque_constant, "DCMotor.torque_constant", unit="N m/A")
+        positive(self.back_emf_constant, "DCMotor.back_emf_constant", unit="V s/rad")
+        positive(self.gear_ratio, "DCMotor.gear_ratio")
+        nonnegative(self.rotor_inertia, "DCMotor.rotor_inertia", unit="kg m^2")
         if self.nominal_voltage is not None:
-            _positive("DCMotor", "nominal_voltage", self.nominal_voltage, "V")
+            positive(self.nominal_voltage, "DCMotor.nominal_voltage", unit="V")
         if not isinstance(self.mode, DriveMode):
             raise ValueError(
                 f"DCMotor.mode must be a DriveMode ({', '.join(m.name for m in DriveMode)}), "
@@ -171,14 +178,14 @@ class DCMotor:
 
     def params(self) -> FloatArray:
         """Parameter vector for the motor kernels, shape (N_MOTOR_PARAMS,)."""
-        p = np.empty(N_MOTOR_PARAMS)
-        p[M_RESISTANCE] = self.resistance
-        p[M_INDUCTANCE] = self.inductance
-        p[M_TORQUE_CONSTANT] = self.torque_constant
-        p[M_BACK_EMF] = self.back_emf_constant
-        p[M_GEAR_RATIO] = self.gear_ratio
-        p[M_MODE] = float(self.mode)
-        return p
+        return MOTOR.vector(
+            resistance=self.resistance,
+            inductance=self.inductance,
+            torque_constant=self.torque_constant,
+            back_emf=self.back_emf_constant,
+            gear_ratio=self.gear_ratio,
+            mode=float(self.mode),
+        )
 
     def current_rate(
         self, voltage: ArrayLike, current: ArrayLike, theta_dot: ArrayLike
@@ -219,7 +226,6 @@ class DCMotor:
 
 # --- presets -----------------------------------------------------------------------
 
-RPM = 2.0 * math.pi / 60.0  # rad/s per rpm
 GCM2 = 1e-7  # kg m^2 per g cm^2
 
 #: maxon RE 40, order no. 148877 (Ø40 mm, graphite brushes, 150 W, 48 V winding), and the

@@ -7,6 +7,8 @@ joint damping (thesis eq. 3.66), ``G`` is the torque that holds the robot still 
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -16,6 +18,33 @@ from . import _kernels as K
 from .friction import Friction, friction_params
 
 FloatArray = NDArray[np.float64]
+
+
+def model_coefficients(robot: DeltaRobot, *, k_aa: float, k_ab: float, k_bb: float) -> FloatArray:
+    """The kernel's coefficient vector (layout :data:`~deltarobot.dynamics._kernels.MODEL`)
+    with the kinetic-energy weights of one model and what every model shares: the joint
+    inertia ``motor_inertia + (m_arm/3 + m_elbow) rf²``, gravity (half the arm, one rod
+    and the elbow mass at each elbow; the moving mass at the platform) and damping."""
+    return K.MODEL.vector(
+        i_joint=robot.motor_inertia + (robot.m_arm / 3.0 + robot.m_elbow) * robot.rf**2,
+        k_aa=k_aa,
+        k_ab=k_ab,
+        k_bb=k_bb,
+        mg_elbow=0.5 * robot.m_arm + robot.m_rod + robot.m_elbow,
+        mg_platform=robot.moving_mass,
+        damping=robot.damping,
+        g=robot.gravity,
+    )
+
+
+def broadcast_states(
+    theta: ArrayLike, theta_dot: ArrayLike | None
+) -> tuple[NDArray[Any], NDArray[Any]]:
+    """``θ`` [rad] and ``θ̇`` [rad/s] (zero when ``None``) checked and broadcast, (..., 3)."""
+    th = as_vectors(theta, "theta", "rad")
+    td = np.zeros_like(th) if theta_dot is None else as_vectors(theta_dot, "theta_dot", "rad/s")
+    th, td = np.broadcast_arrays(th, td)
+    return th, td
 
 
 class AnalyticModel:
@@ -65,9 +94,7 @@ class AnalyticModel:
         ValueError, UnreachableError, SingularityError
             Bad input, a pose the forearms cannot close, or a direct singularity.
         """
-        th = as_vectors(theta, "theta", "rad")
-        td = np.zeros_like(th) if theta_dot is None else as_vectors(theta_dot, "theta_dot", "rad/s")
-        th, td = np.broadcast_arrays(th, td)
+        th, td = broadcast_states(theta, theta_dot)
         flat = np.ascontiguousarray(th.reshape(-1, 3))
         flat_d = np.ascontiguousarray(td.reshape(-1, 3))
         n = flat.shape[0]
@@ -105,11 +132,16 @@ class AnalyticModel:
     def friction_torque(self, theta: ArrayLike, theta_dot: ArrayLike) -> FloatArray:
         """Joint friction ``F(θ, θ̇)`` [N m], shape (..., 3); zero without friction."""
         if self.friction is None:
-            th, _ = np.broadcast_arrays(
-                as_vectors(theta, "theta", "rad"), as_vectors(theta_dot, "theta_dot", "rad/s")
-            )
-            return np.zeros(th.shape)
+            return np.zeros(broadcast_states(theta, theta_dot)[0].shape)
         return self.friction.torque(theta, theta_dot)
+
+    def _dynamics_terms(
+        self, theta: ArrayLike, theta_dot: ArrayLike
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """``(M, C θ̇, G, F)`` at ``(θ, θ̇)``, what both dynamics directions combine."""
+        m, c, g = self.terms(theta, theta_dot)
+        qd = as_vectors(theta_dot, "theta_dot", "rad/s")
+        return m, np.einsum("...ij,...j->...i", c, qd), g, self.friction_torque(theta, qd)
 
     def inverse_dynamics(
         self, theta: ArrayLike, theta_dot: ArrayLike, theta_ddot: ArrayLike
@@ -121,15 +153,9 @@ class AnalyticModel:
         ValueError, UnreachableError, SingularityError
             As :meth:`terms`.
         """
-        m, c, g = self.terms(theta, theta_dot)
-        qd = as_vectors(theta_dot, "theta_dot", "rad/s")
+        m, cqd, g, f = self._dynamics_terms(theta, theta_dot)
         qdd = as_vectors(theta_ddot, "theta_ddot", "rad/s^2")
-        return (
-            np.einsum("...ij,...j->...i", m, qdd)
-            + np.einsum("...ij,...j->...i", c, qd)
-            + g
-            + self.friction_torque(theta, qd)
-        )
+        return np.einsum("...ij,...j->...i", m, qdd) + cqd + g + f
 
     def forward_dynamics(
         self, theta: ArrayLike, theta_dot: ArrayLike, tau: ArrayLike
@@ -141,8 +167,7 @@ class AnalyticModel:
         ValueError, UnreachableError, SingularityError
             As :meth:`terms`.
         """
-        m, c, g = self.terms(theta, theta_dot)
-        qd = as_vectors(theta_dot, "theta_dot", "rad/s")
+        m, cqd, g, f = self._dynamics_terms(theta, theta_dot)
         t = as_vectors(tau, "tau", "N m")
-        rhs = t - np.einsum("...ij,...j->...i", c, qd) - g - self.friction_torque(theta, qd)
+        rhs: Any = t - cqd - g - f  # (solve is typed floating[Any])
         return np.linalg.solve(m, rhs[..., None])[..., 0]

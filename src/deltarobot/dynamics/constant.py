@@ -7,7 +7,7 @@ from numpy.typing import ArrayLike
 
 from ..kinematics import as_vectors
 from ..robot import DeltaRobot
-from .base import AnalyticModel, FloatArray
+from .base import AnalyticModel, FloatArray, broadcast_states
 from .friction import Friction
 from .lumped import lumped_coefficients
 
@@ -88,9 +88,7 @@ class ConstantLumpedModel(AnalyticModel):
         ValueError
             ``theta`` or ``theta_dot`` is not a finite array of shape (..., 3).
         """
-        th = as_vectors(theta, "theta", "rad")
-        if theta_dot is not None:
-            th = np.broadcast_arrays(th, as_vectors(theta_dot, "theta_dot", "rad/s"))[0]
+        th, _ = broadcast_states(theta, theta_dot)
         lead = th.shape[:-1]
         return (
             np.broadcast_to(self.m0, (*lead, 3, 3)).copy(),

@@ -25,22 +25,34 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .._jit import njit, njit_kernel
+from .._layout import Layout
+from .._validate import nonnegative, positive, real
 from ..kinematics import as_vectors
 
 FloatArray = NDArray[np.float64]
 
-# indices into the friction parameter vector (``Friction.params()``)
-(
-    F_VISCOUS,
-    F_COULOMB,
-    F_STATIC,
-    F_STRIBECK_VELOCITY,
-    F_SMOOTHING_VELOCITY,
-    F_RIPPLE_AMPLITUDE,
-    F_RIPPLE_ORDER,
-    F_RIPPLE_PHASE,
-) = range(8)
-N_FRICTION_PARAMS = 8
+#: the friction parameter vector (``Friction.params()``); table in docs/dynamics.md
+FRICTION = Layout(
+    "friction parameters",
+    [
+        ("viscous", "N m s/rad", "V, viscous coefficient"),
+        ("coulomb", "N m", "F_c, dynamic Coulomb torque"),
+        ("static", "N m", "F_s, breakaway torque (F_c when no Stribeck effect)"),
+        ("stribeck_velocity", "rad/s", "v_st, Stribeck velocity"),
+        ("smoothing_velocity", "rad/s", "v_s in tanh(θ̇/v_s), the smooth sign"),
+        ("ripple_amplitude", "", "a, relative position ripple, in [0, 1)"),
+        ("ripple_order", "", "n, ripple periods per joint revolution"),
+        ("ripple_phase", "rad", "φ, ripple phase"),
+    ],
+)
+F_VISCOUS, F_COULOMB, F_STATIC = FRICTION.indices("viscous", "coulomb", "static")
+F_STRIBECK_VELOCITY, F_SMOOTHING_VELOCITY = FRICTION.indices(
+    "stribeck_velocity", "smoothing_velocity"
+)
+F_RIPPLE_AMPLITUDE, F_RIPPLE_ORDER, F_RIPPLE_PHASE = FRICTION.indices(
+    "ripple_amplitude", "ripple_order", "ripple_phase"
+)
+N_FRICTION_PARAMS = FRICTION.size
 
 
 @njit_kernel
@@ -74,16 +86,6 @@ def friction_batch(fparams, theta, dtheta, out):
     """:func:`friction_torque` over rows of theta, dtheta (N, 3) into out (N, 3)."""
     for n in range(theta.shape[0]):
         friction_torque(fparams, theta[n], dtheta[n], out[n])
-
-
-def _check(name: str, value: object, unit: str, *, positive: bool = False) -> None:
-    """Raise unless ``value`` is a finite number >= 0 (> 0 when ``positive``)."""
-    ok = isinstance(value, int | float) and math.isfinite(value)
-    if ok and (value <= 0 if positive else value < 0):  # type: ignore[operator]
-        ok = False
-    if not ok:
-        rel = "> 0" if positive else ">= 0"
-        raise ValueError(f"Friction.{name} must be finite and {rel} {unit}, got {value!r}")
 
 
 @dataclass(frozen=True)
@@ -126,36 +128,29 @@ class Friction:
     ripple_phase: float = 0.0
 
     def __post_init__(self) -> None:
-        _check("viscous", self.viscous, "N m s/rad")
-        _check("coulomb", self.coulomb, "N m")
+        nonnegative(self.viscous, "Friction.viscous", unit="N m s/rad")
+        nonnegative(self.coulomb, "Friction.coulomb", unit="N m")
         if self.static is not None:
-            _check("static", self.static, "N m")
-        _check("stribeck_velocity", self.stribeck_velocity, "rad/s", positive=True)
-        _check("smoothing_velocity", self.smoothing_velocity, "rad/s", positive=True)
-        _check("ripple_amplitude", self.ripple_amplitude, "")
-        if self.ripple_amplitude >= 1.0:
-            raise ValueError(
-                "Friction.ripple_amplitude must be < 1 (the friction must not change sign), "
-                f"got {self.ripple_amplitude!r}"
-            )
-        _check("ripple_order", self.ripple_order, "periods per revolution")
-        if not (isinstance(self.ripple_phase, int | float) and math.isfinite(self.ripple_phase)):
-            raise ValueError(
-                f"Friction.ripple_phase must be finite [rad], got {self.ripple_phase!r}"
-            )
+            nonnegative(self.static, "Friction.static", unit="N m")
+        positive(self.stribeck_velocity, "Friction.stribeck_velocity", unit="rad/s")
+        positive(self.smoothing_velocity, "Friction.smoothing_velocity", unit="rad/s")
+        # a < 1: the friction must not change sign
+        real(self.ripple_amplitude, "Friction.ripple_amplitude", low=0.0, high=1.0, high_open=True)
+        nonnegative(self.ripple_order, "Friction.ripple_order", unit="periods per revolution")
+        real(self.ripple_phase, "Friction.ripple_phase", unit="rad")
 
     def params(self) -> FloatArray:
         """Parameter vector for :func:`friction_torque`, shape (N_FRICTION_PARAMS,)."""
-        p = np.empty(N_FRICTION_PARAMS)
-        p[F_VISCOUS] = self.viscous
-        p[F_COULOMB] = self.coulomb
-        p[F_STATIC] = self.coulomb if self.static is None else self.static
-        p[F_STRIBECK_VELOCITY] = self.stribeck_velocity
-        p[F_SMOOTHING_VELOCITY] = self.smoothing_velocity
-        p[F_RIPPLE_AMPLITUDE] = self.ripple_amplitude
-        p[F_RIPPLE_ORDER] = self.ripple_order
-        p[F_RIPPLE_PHASE] = self.ripple_phase
-        return p
+        return FRICTION.vector(
+            viscous=self.viscous,
+            coulomb=self.coulomb,
+            static=self.coulomb if self.static is None else self.static,
+            stribeck_velocity=self.stribeck_velocity,
+            smoothing_velocity=self.smoothing_velocity,
+            ripple_amplitude=self.ripple_amplitude,
+            ripple_order=self.ripple_order,
+            ripple_phase=self.ripple_phase,
+        )
 
     def torque(self, theta: ArrayLike, theta_dot: ArrayLike) -> FloatArray:
         """Friction torque ``F(θ, θ̇)`` [N m], shape (..., 3).

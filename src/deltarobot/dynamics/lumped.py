@@ -2,11 +2,8 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from ..robot import DeltaRobot
-from . import _kernels as K
-from .base import AnalyticModel, FloatArray
+from .base import AnalyticModel, FloatArray, model_coefficients
 
 
 def lumped_coefficients(robot: DeltaRobot) -> FloatArray:
@@ -15,16 +12,7 @@ def lumped_coefficients(robot: DeltaRobot) -> FloatArray:
     ``I_A = motor_inertia + m_arm rf²/3 + m_rod rf² (+ m_elbow rf²)`` at each joint and
     ``m = 3 m_rod + m_platform`` translating with the platform (eq. 3.60, 3.61).
     """
-    params = np.zeros(K.N_PARAMS)
-    params[K.P_I_JOINT] = robot.motor_inertia + (robot.m_arm / 3.0 + robot.m_elbow) * robot.rf**2
-    params[K.P_K_AA] = robot.m_rod
-    params[K.P_K_AB] = 0.0
-    params[K.P_K_BB] = robot.moving_mass
-    params[K.P_MG_ELBOW] = 0.5 * robot.m_arm + robot.m_rod + robot.m_elbow
-    params[K.P_MG_PLATFORM] = robot.moving_mass
-    params[K.P_DAMPING] = robot.damping
-    params[K.P_G] = robot.gravity
-    return params
+    return model_coefficients(robot, k_aa=robot.m_rod, k_ab=0.0, k_bb=robot.moving_mass)
 
 
 class LumpedModel(AnalyticModel):
