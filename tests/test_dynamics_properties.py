@@ -75,8 +75,13 @@ def test_mdot_minus_2c_is_skew_symmetric(name, u, qd):
         except (dr.UnreachableError, dr.SingularityError):
             assume(False)
         n = mdot - 2.0 * model.coriolis(theta, qd)
-        scale = np.abs(mdot).max() + 1e-300
-        assert np.abs(n + n.T).max() <= 1e-6 * scale
+        # Relative to Ṁ: the central difference's truncation error, h² |d³M| |q̇|³ / 6, is
+        # far below 1e-6 |Ṁ|. Absolute: each M(θ ± h q̇) is rounded to a few ulps of its
+        # largest entry, and dividing their difference by 2h makes that ~ε |M| / h
+        # whatever q̇ is (about 3e-10 here; measured up to 5.4 ε |M| / h at |q̇| ~ 1e-3
+        # rad/s, where 1e-6 |Ṁ| falls below it). 50 ε |M| / h leaves a tenfold margin.
+        noise = 50.0 * np.finfo(float).eps * np.abs(model.mass_matrix(theta)).max() / h
+        assert np.abs(n + n.T).max() <= 1e-6 * np.abs(mdot).max() + noise
         # the damping is diagonal, outside the skew part, and only in C
         damped = type(model)(robot.replace(damping=0.3))
         np.testing.assert_allclose(
