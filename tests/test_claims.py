@@ -1,7 +1,7 @@
 """The product's headline: the thesis's precision claims hold with the shipped defaults.
 
 Bounded invariants (RMS, convergence), not sample values: sliding modes amplify rounding
-differences between machines (DESIGN.md).
+differences between machines (docs/testing.md).
 """
 
 import dataclasses
