@@ -227,9 +227,7 @@ def plant_acceleration(spec, w, t):
         w.pp[i] = spec.plant_params[i]
     w.pp[P_K_BB] += extra
     w.pp[P_MG_PLATFORM] += extra
-    terms_from_kinematics(
-        w.pp, spec.geom[2], w.q, w.dq, w.u, w.w, w.jac, w.jdot, w.m, w.c, w.g
-    )
+    terms_from_kinematics(w.pp, spec.geom[2], w.q, w.dq, w.u, w.w, w.jac, w.jdot, w.m, w.c, w.g)
     disturbance(spec.dist, t, w.td)
     fric = spec.run[R_FRICTION : R_FRICTION + N_FRICTION_PARAMS]
     for i in range(N_FRICTION_PARAMS):
@@ -351,8 +349,6 @@ def run_batch(batch, out, status, last_step):
     axis, see ``records.PER_RUN``), in parallel; ``out`` likewise, status and last step
     (B,) int64."""
     for b in prange(batch.x0.shape[0]):
-        st, last = run_one(
-            run_of(batch, b), Outputs(out.x[b], out.tau[b], out.s[b], out.p[b])
-        )
+        st, last = run_one(run_of(batch, b), Outputs(out.x[b], out.tau[b], out.s[b], out.p[b]))
         status[b] = st
         last_step[b] = last

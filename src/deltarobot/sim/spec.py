@@ -24,7 +24,6 @@ from .. import _kinematics_kernels as K
 from ..control import CompiledController
 from ..disturbances import SinusoidalDisturbance
 from ..dynamics import ConstantLumpedModel
-from ..dynamics.friction import N_FRICTION_PARAMS
 from ..dynamics.lumped import lumped_coefficients
 from ..dynamics.rigid import rigid_coefficients
 from ..errors import ScenarioError, SimulationDivergedError
@@ -102,21 +101,28 @@ def disturbance_table(scenario: Scenario) -> FloatArray:
 
 
 def run_settings(scenario: Scenario, timing: Timing) -> FloatArray:
-    """The kernel's per-run settings vector (payload, sensor chain, seed, friction)."""
-    run = np.zeros(R.N_RUN)
+    """The kernel's per-run settings vector (layout ``records.RUN``)."""
+    run = R.RUN.zeros()
     if scenario.payload is not None:
-        run[R.R_PAYLOAD_MASS] = scenario.payload.mass
-        run[R.R_PAYLOAD_PERIOD] = scenario.payload.period
-        run[R.R_PAYLOAD_DUTY] = scenario.payload.duty
-        run[R.R_PAYLOAD_PHASE] = scenario.payload.phase
+        pl = scenario.payload
+        R.RUN.fill(
+            run,
+            payload_mass=pl.mass,
+            payload_period=pl.period,
+            payload_duty=pl.duty,
+            payload_phase=pl.phase,
+        )
     sensor = scenario.sensor
-    run[R.R_NOISE_Q] = sensor.noise_q
-    run[R.R_NOISE_DQ] = sensor.noise_dq
-    run[R.R_QUANTUM] = 2.0 * math.pi / sensor.counts_per_rev if sensor.counts_per_rev else 0.0
-    run[R.R_DELAY] = timing.delay_cycles
-    run[R.R_SEED] = sensor.seed
+    R.RUN.fill(
+        run,
+        noise_q=sensor.noise_q,
+        noise_dq=sensor.noise_dq,
+        quantum=2.0 * math.pi / sensor.counts_per_rev if sensor.counts_per_rev else 0.0,
+        delay=timing.delay_cycles,
+        seed=sensor.seed,
+    )
     if scenario.friction is not None:
-        run[R.R_FRICTION : R.R_FRICTION + N_FRICTION_PARAMS] = scenario.friction.params()
+        R.RUN.fill(run, friction=scenario.friction.params())
     return run
 
 
