@@ -3,28 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import math
 from typing import Any
 
-
-def _positive(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text!r}")
-    return value
-
-
-def _time(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a time in s, got {text!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"must be a finite time in s, got {text!r}")
-    return value
+from ._args import finite_float, positive_float
 
 
 def register(subparsers: Any) -> None:
@@ -51,16 +32,16 @@ def register(subparsers: Any) -> None:
         "--views", type=int, choices=(1, 2, 4), default=4, help="number of views (default 4)"
     )
     parser.add_argument(
-        "--fps", type=_positive, default=25.0, help="frames per second of video (default 25)"
+        "--fps", type=positive_float, default=25.0, help="frames per second of video (default 25)"
     )
     parser.add_argument(
         "--speed",
-        type=_positive,
+        type=positive_float,
         default=1.0,
         help="simulated seconds per second of video (default 1)",
     )
     parser.add_argument(
-        "--dpi", type=_positive, default=100.0, help="resolution (default 100: 1024x960 px)"
+        "--dpi", type=positive_float, default=100.0, help="resolution (default 100: 1024x960 px)"
     )
     parser.add_argument(
         "--out",
@@ -71,7 +52,7 @@ def register(subparsers: Any) -> None:
     parser.add_argument(
         "--snapshot",
         metavar="T",
-        type=_time,
+        type=finite_float,
         default=None,
         help="write one image (PNG) of the robot at simulated time T [s] instead of a video",
     )
