@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from .. import run_folder
 from ..scenarios import Scenario
 from ..sim.result import SimulationResult
 from . import figures
@@ -17,9 +18,7 @@ def save_run(result: SimulationResult, scenario: Scenario, directory: str | Path
     so an interrupted run never leaves a half-written file behind.
     """
     out = result.save(directory)
-    tmp = out / "scenario.toml.part"
-    tmp.write_text(scenario.to_toml())
-    tmp.replace(out / "scenario.toml")
+    run_folder.write_text(out / run_folder.SCENARIO_FILE, scenario.to_toml())
     pngs = figures.run_figures(result, out)
     header, rows = metrics_rows({result.info.get("controller", "run"): result.metrics})
     lines = [
@@ -48,7 +47,5 @@ def save_run(result: SimulationResult, scenario: Scenario, directory: str | Path
         *[f"![{p.stem}]({p.name})" for p in pngs],
         "",
     ]
-    tmp = out / "report.md.part"
-    tmp.write_text("\n".join(lines))
-    tmp.replace(out / "report.md")
+    run_folder.write_text(out / "report.md", "\n".join(lines))
     return out
