@@ -67,32 +67,46 @@ _FIXED = ("t", *(c for _, cols in SERIES for c in cols))
 # --- encoding ---------------------------------------------------------------------------
 
 
+def inf_as_text(value: Any) -> Any:
+    """``value`` with ±inf as ``"inf"`` / ``"-inf"``, anything else as it is.
+
+    JSON and the scenario files spell infinity so (JSON has none; a scenario's
+    ``torque_limit = "inf"`` reads better than TOML's bare ``inf``).
+    """
+    if isinstance(value, float) and math.isinf(value):
+        return "inf" if value > 0 else "-inf"
+    return value
+
+
+def inf_from_text(value: Any) -> Any:
+    """The inverse of :func:`inf_as_text`: ``"inf"`` / ``"-inf"`` as floats, else ``value``."""
+    return float(value) if isinstance(value, str) and value in ("inf", "-inf") else value
+
+
 def json_value(value: Any) -> Any:
     """``value`` as strict JSON data: ±inf as ``"inf"`` / ``"-inf"``, NaN as ``None``.
 
     Dictionaries, lists and tuples are converted element by element, NumPy scalars
     become Python numbers.
     """
-    if isinstance(value, float) and not math.isfinite(value):
-        return None if math.isnan(value) else ("inf" if value > 0 else "-inf")
+    if isinstance(value, float) and math.isnan(value):
+        return None
     if isinstance(value, dict):
         return {k: json_value(v) for k, v in value.items()}
     if isinstance(value, list | tuple):
         return [json_value(v) for v in value]
     if isinstance(value, np.generic):
         return json_value(value.item())
-    return value
+    return inf_as_text(value)
 
 
 def _from_json(value: Any) -> Any:
     """The inverse of :func:`json_value` for what it can restore: ``"inf"`` strings."""
-    if value in ("inf", "-inf"):
-        return float(value)
     if isinstance(value, dict):
         return {k: _from_json(v) for k, v in value.items()}
     if isinstance(value, list):
         return [_from_json(v) for v in value]
-    return value
+    return inf_from_text(value)
 
 
 # --- writing ----------------------------------------------------------------------------

@@ -40,6 +40,7 @@ from ..disturbances import ModelMismatch, PayloadSquareWave, ThesisDisturbance
 from ..dynamics.friction import Friction
 from ..errors import ScenarioError
 from ..robot import DeltaRobot
+from ..run_folder import inf_from_text
 from .builtin import read_scenario_text
 from .controllers import build_controller
 from .enums import ControllerModel, ControlMode, PlantKind
@@ -85,10 +86,6 @@ def _enum(cls: type[Enum], value: Any, key: str) -> Any:
         raise ScenarioError(f"{key} = {value!r} is not allowed; choose one of {allowed}") from None
 
 
-def _float(value: Any) -> Any:
-    return math.inf if value == "inf" else value
-
-
 def _vector(value: Any, key: str) -> tuple[float, float, float]:
     if not (isinstance(value, list | tuple) and len(value) == 3 and all(map(is_real, value))):
         raise ScenarioError(f"{key} must be a list of 3 numbers [rad], got {value!r}")
@@ -107,7 +104,7 @@ def _rows(value: Any, key: str) -> tuple[tuple[float, ...], ...] | None:
 
 def _get_number(table: dict[str, Any], key: str, default: float, where: str) -> float:
     """``table[key]`` as a float; ``"inf"`` is infinity; other strings and bools are errors."""
-    value = _float(table.get(key, default))
+    value = inf_from_text(table.get(key, default))
     if not is_real(value):
         raise ScenarioError(f"{where}.{key} must be a number, got {value!r}")
     return float(value)
@@ -149,7 +146,7 @@ def _from_dict(data: dict[str, Any]) -> Scenario:
             raise ScenarioError(
                 f"unknown robot field(s) {sorted(bad)}; allowed: preset, {sorted(fields)}"
             )
-        robot = robot.replace(**{k: _float(v) for k, v in robot_tab.items()})
+        robot = robot.replace(**{k: inf_from_text(v) for k, v in robot_tab.items()})
     plant = _table(data, "plant", {"model", "timestep"})
     ctrl = _table(data, "controller", {"name", "model", "mode", "period", "gains"})
     name = ctrl.get("name", "anftsmc")

@@ -8,32 +8,29 @@ field is written as given (``torque_limit`` too: the robot's own limit is applie
 from __future__ import annotations
 
 import dataclasses
-import math
 from enum import Enum
 from typing import Any
 
 import tomli_w
 
 from .. import trajectories
+from ..run_folder import inf_as_text
 
 
 def plain(value: Any) -> Any:
-    """``value`` with enums as their names, None dropped, tuples as lists, inf as "inf"."""
+    """``value`` with enums as their names, None dropped, tuples as lists, ±inf as "inf"."""
     if isinstance(value, Enum):
         return value.name.lower() if not isinstance(value.value, str) else value.value
     if isinstance(value, dict):
         return {k: plain(v) for k, v in value.items() if v is not None}
     if isinstance(value, list | tuple):
         return [plain(v) for v in value]
-    if isinstance(value, float) and math.isinf(value):
-        return "inf"
-    return value
+    return inf_as_text(value)
 
 
 def scenario_to_dict(sc: Any) -> dict[str, Any]:
     """The TOML dictionary of the :class:`~deltarobot.scenarios.Scenario` ``sc``."""
-    robot = {k: v for k, v in dataclasses.asdict(sc.robot).items() if v is not None}
-    robot = {k: ("inf" if isinstance(v, float) and math.isinf(v) else v) for k, v in robot.items()}
+    robot = plain(dataclasses.asdict(sc.robot))
     gains = getattr(sc.controller, "gains", None)
     ctrl: dict[str, Any] = {
         "name": sc.controller_name,

@@ -16,7 +16,6 @@ from __future__ import annotations
 import csv
 import io
 import json
-import math
 import os
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
@@ -32,12 +31,8 @@ FORMAT_VERSION = 1
 def _cell(value: Any) -> str:
     if isinstance(value, bool):
         return str(int(value))
-    if isinstance(value, float):
-        return (
-            repr(value)
-            if math.isfinite(value)
-            else ("nan" if math.isnan(value) else ("inf" if value > 0 else "-inf"))
-        )
+    if isinstance(value, float):  # repr: the shortest text that reads back; inf, -inf, nan
+        return repr(float(value))
     if value is None:
         return ""
     return str(value)
