@@ -1,17 +1,54 @@
-"""The argparse converters of every command, built on :mod:`deltarobot._validate`.
+"""The argparse helpers of every command: :func:`add_command`, and the converters.
 
-Each turns the text of an option into a checked number or raises
-:class:`argparse.ArgumentTypeError`, which argparse reports as
-``argument --fps: must be a finite number > 0, got 0.0`` and exits with status 2.
+The converters, built on :mod:`deltarobot._validate`, each turn the text of an option
+into a checked number or raise :class:`argparse.ArgumentTypeError`, which argparse
+reports as ``argument --fps: must be a finite number > 0, got 0.0`` and exits with
+status 2.
 """
 
 from __future__ import annotations
 
 import argparse
+import inspect
 from collections.abc import Callable
+from typing import Any
 
-from .. import _validate
+from .. import _validate, presets
 from ..metrics import T_STEADY
+
+
+def add_command(
+    sub: Any, name: str, func: Callable[[argparse.Namespace], int], **defaults: Any
+) -> argparse.ArgumentParser:
+    """Add the sub-command ``name``, run by ``func(args)``, and return its parser.
+
+    The first paragraph of ``func``'s docstring is the command's help in the list of
+    commands, written as argparse writes its own (lower case, no full stop); the rest is
+    its description, reflowed by argparse. ``defaults`` are set beside ``func``.
+    """
+    summary, _, description = inspect.cleandoc(func.__doc__ or "").partition("\n\n")
+    parser = sub.add_parser(
+        name, help=" ".join(summary.split()), description=" ".join(description.split()) or None
+    )
+    parser.set_defaults(func=func, **defaults)
+    return parser
+
+
+def add_list_option(
+    parser: argparse.ArgumentParser, flag: str, metavar: str, **kwargs: Any
+) -> None:
+    """A repeatable option ``flag METAVAR``: its values in a list, empty when not given."""
+    parser.add_argument(flag, action="append", default=[], metavar=metavar, **kwargs)
+
+
+def add_preset_option(parser: argparse.ArgumentParser, *, out: bool = False) -> None:
+    """``--preset NAME``, the robot of a command that takes no scenario; with ``out``,
+    also the folder it writes into (``--out DIR``, required)."""
+    parser.add_argument(
+        "--preset", choices=presets.NAMES, default="thesis", help="robot (default thesis)"
+    )
+    if out:
+        parser.add_argument("--out", metavar="DIR", required=True, help="output directory")
 
 
 def _float(text: str) -> float:

@@ -17,16 +17,15 @@ from .. import trajectories
 from ..metrics import T_STEADY
 from ..scenarios import PlantKind, Scenario, load_with_overrides
 from ..scenarios.overrides import EXAMPLE
-from ._args import steady_duration
+from ._args import add_list_option, steady_duration
 
 
 def add_set_option(p: argparse.ArgumentParser, what: str = "the scenario") -> None:
     """``--set KEY=VALUE``, repeatable."""
-    p.add_argument(
+    add_list_option(
+        p,
         "--set",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
+        "KEY=VALUE",
         dest="overrides",
         help=f"change a key of {what}'s TOML, {EXAMPLE}; VALUE is a TOML value "
         "(a bare word is a string); repeat for several (see docs/scenarios.md)",

@@ -5,21 +5,12 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ._args import finite_float, positive_float
+from ._args import add_command, finite_float, positive_float
 
 
 def register(subparsers: Any) -> None:
     """Add the ``animate`` sub-command."""
-    parser = subparsers.add_parser(
-        "animate",
-        help="render a run directory as an mp4/gif (or a PNG snapshot)",
-        description=(
-            "Render the robot of a simulation run directory (timeseries.csv and "
-            "robot.json) in 1, 2 or 4 views (3-D isometric, front XZ, side YZ, top XY) "
-            "with the desired path and the actual path traced so far. mp4 needs the "
-            "video extra: pip install 'deltarobot[video]'."
-        ),
-    )
+    parser = add_command(subparsers, "animate", run)
     parser.add_argument("run_dir", metavar="RUN_DIR", help="simulation run directory")
     parser.add_argument(
         "--format",
@@ -57,11 +48,16 @@ def register(subparsers: Any) -> None:
         help="write one image (PNG) of the robot at simulated time T [s] instead of a video",
     )
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-    parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    """Render as ``args`` asks; print the path written."""
+    """render a run directory as an mp4/gif (or a PNG snapshot)
+
+    Render the robot of a simulation run directory (timeseries.csv and robot.json) in
+    1, 2 or 4 views (3-D isometric, front XZ, side YZ, top XY) with the desired path and
+    the actual path traced so far. mp4 needs the video extra: pip install
+    'deltarobot[video]'.
+    """
     from pathlib import Path
 
     from ..report import animation
@@ -70,15 +66,7 @@ def run(args: argparse.Namespace) -> int:
         out = args.out if args.out is not None else Path(args.run_dir) / "snapshot.png"
         path = animation.snapshot(args.run_dir, args.snapshot, out, views=args.views, dpi=args.dpi)
     else:
-        path = animation.animate_run(
-            args.run_dir,
-            out=args.out,
-            fmt=args.fmt,
-            views=args.views,
-            fps=args.fps,
-            speed=args.speed,
-            dpi=args.dpi,
-            progress=not args.no_progress,
-        )
+        options = {k: getattr(args, k) for k in ("out", "fmt", "views", "fps", "speed", "dpi")}
+        path = animation.animate_run(args.run_dir, **options, progress=not args.no_progress)
     print(path)
     return 0

@@ -15,56 +15,38 @@ from typing import Any
 import numpy as np
 
 from .. import presets
-from ._args import finite_float, float_above, int_at_least, nonnegative_float, positive_float
-
-
-def _add_preset(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--preset",
-        choices=presets.NAMES,
-        default="thesis",
-        help="robot (default thesis)",
-    )
+from ._args import (
+    add_command,
+    add_preset_option,
+    finite_float,
+    float_above,
+    int_at_least,
+    nonnegative_float,
+    positive_float,
+)
 
 
 def register(subparsers: Any) -> None:
     """Add the ``ik``, ``fk`` and ``workspace`` sub-commands."""
-    ik = subparsers.add_parser(
-        "ik",
-        help="inverse kinematics: joint angles for a platform position",
-        description="Joint angles (elbow-out) that put the platform centre at X Y Z [m].",
-    )
-    for axis in "XYZ":
-        ik.add_argument(axis.lower(), metavar=axis, type=finite_float, help=f"{axis} [m]")
-    _add_preset(ik)
-    ik.add_argument("--deg", action="store_true", help="print the angles in degrees")
-    ik.add_argument("--json", action="store_true", help="print JSON")
-    ik.set_defaults(func=run_ik)
-
-    fk = subparsers.add_parser(
-        "fk",
-        help="forward kinematics: platform position for joint angles",
-        description="Platform centre [m] for the joint angles T1 T2 T3 [rad, or --deg].",
-    )
-    for k in (1, 2, 3):
-        fk.add_argument(f"t{k}", metavar=f"T{k}", type=finite_float, help=f"joint {k} angle")
-    _add_preset(fk)
-    fk.add_argument("--deg", action="store_true", help="the angles are in degrees")
-    fk.add_argument("--json", action="store_true", help="print JSON")
-    fk.set_defaults(func=run_fk)
-
-    ws = subparsers.add_parser(
-        "workspace",
-        help="workspace maps, dexterity and the largest usable cylinder",
-        description=(
-            "Sample the reachable workspace, its well-conditioned part (condition number "
-            "of J at most --condition-max) and the largest usable cylinder about the z axis "
-            "(largest volume, or largest radius for --height). Writes workspace_slices.png, "
-            "workspace_samples.png and workspace.json into --out and prints the summary."
+    poses = (  # command, its three numbers (name, METAVAR, help), what --deg does
+        ("ik", run_ik, [(a.lower(), a, f"{a} [m]") for a in "XYZ"], "print the angles in degrees"),
+        (
+            "fk",
+            run_fk,
+            [(f"t{k}", f"T{k}", f"joint {k} angle") for k in (1, 2, 3)],
+            "the angles are in degrees",
         ),
     )
-    _add_preset(ws)
-    ws.add_argument("--out", metavar="DIR", required=True, help="output directory")
+    for name, func, numbers, deg in poses:
+        p = add_command(subparsers, name, func)
+        for dest, metavar, text in numbers:
+            p.add_argument(dest, metavar=metavar, type=finite_float, help=text)
+        add_preset_option(p)
+        p.add_argument("--deg", action="store_true", help=deg)
+        p.add_argument("--json", action="store_true", help="print JSON")
+
+    ws = add_command(subparsers, "workspace", run_workspace)
+    add_preset_option(ws, out=True)
     ws.add_argument(
         "--condition-max",
         type=float_above(1.0),
@@ -90,7 +72,6 @@ def register(subparsers: Any) -> None:
         help="3-D grid points per axis (default 50)",
     )
     ws.add_argument("--json", action="store_true", help="print the summary as JSON")
-    ws.set_defaults(func=run_workspace)
 
 
 def _pose_report(robot: Any, theta: np.ndarray) -> dict[str, Any]:
@@ -139,7 +120,10 @@ def _print_pose(robot: Any, p: np.ndarray, theta: np.ndarray, deg: bool, as_json
 
 
 def run_ik(args: argparse.Namespace) -> int:
-    """``deltarobot ik X Y Z``."""
+    """inverse kinematics: joint angles for a platform position
+
+    Joint angles (elbow-out) that put the platform centre at X Y Z [m].
+    """
     from ..kinematics import inverse_kinematics
 
     robot = presets.get(args.preset)
@@ -150,7 +134,10 @@ def run_ik(args: argparse.Namespace) -> int:
 
 
 def run_fk(args: argparse.Namespace) -> int:
-    """``deltarobot fk T1 T2 T3``."""
+    """forward kinematics: platform position for joint angles
+
+    Platform centre [m] for the joint angles T1 T2 T3 [rad, or --deg].
+    """
     from ..kinematics import forward_kinematics
 
     robot = presets.get(args.preset)
@@ -199,7 +186,13 @@ def _workspace_text(summary: dict[str, Any]) -> str:
 
 
 def run_workspace(args: argparse.Namespace) -> int:
-    """``deltarobot workspace --out DIR``."""
+    """workspace maps, dexterity and the largest usable cylinder
+
+    Sample the reachable workspace, its well-conditioned part (condition number of J at
+    most --condition-max) and the largest usable cylinder about the z axis (largest
+    volume, or largest radius for --height). Writes workspace_slices.png,
+    workspace_samples.png and workspace.json into --out and prints the summary.
+    """
     from ..report.workspace_figures import plot_workspace
     from ..workspace import DEFAULT_CONDITION_MAX, analyse_workspace
 

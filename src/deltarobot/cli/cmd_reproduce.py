@@ -7,11 +7,18 @@ from pathlib import Path
 from typing import Any
 
 from ..report.tables import metrics_text
-from ._args import steady_duration
+from ._args import add_command, steady_duration
 from ._scenario import add_set_option
 
 
 def _reproduce(args: argparse.Namespace) -> int:
+    """rerun the thesis's experiments and report how its claims fare
+
+    Runs ANFTSMC and CSMC with the published and the tuned gains on the thesis circle,
+    figure-8 and a 1 kHz digital controller, and writes reproduce.md with each claim
+    (convergence < 2 s, joint RMS 0.002 rad, X/Y RMS 0.01 in, less chattering) beside
+    the measured value.
+    """
     from ..report.reproduce import reproduce
 
     out = Path(args.out)
@@ -23,14 +30,7 @@ def _reproduce(args: argparse.Namespace) -> int:
 
 def register(sub: Any) -> None:
     """Add ``reproduce``."""
-    p = sub.add_parser(
-        "reproduce",
-        help="rerun the thesis's experiments and report how its claims fare",
-        description="Runs ANFTSMC and CSMC with the published and the tuned gains on the thesis "
-        "circle, figure-8 and a 1 kHz digital controller, and writes reproduce.md with each "
-        "claim (convergence < 2 s, joint RMS 0.002 rad, X/Y RMS 0.01 in, less chattering) "
-        "beside the measured value.",
-    )
+    p = add_command(sub, "reproduce", _reproduce)
     p.add_argument("--out", default="runs/reproduce", metavar="DIR", help="output folder")
     p.add_argument(
         "--duration",
@@ -39,4 +39,3 @@ def register(sub: Any) -> None:
         help="shorter runs for a quick look [s] (at least 2)",
     )
     add_set_option(p, "every run (each sets its own controller and plant)")
-    p.set_defaults(func=_reproduce)

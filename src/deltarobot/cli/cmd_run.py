@@ -11,10 +11,16 @@ from ..errors import ScenarioError
 from ..report.tables import metrics_rows, metrics_text, precision_claims, text_table
 from ..scenarios import builtin_names, load_scenario
 from ..sim import simulate
+from ._args import add_command
 from ._scenario import add_scenario_options, default_out, scenario_from_args
 
 
 def _run(args: argparse.Namespace) -> int:
+    """run a scenario (default: the thesis experiment) and save data, figures, report
+
+    Simulate a scenario, print its metrics and write timeseries.csv, metrics.json,
+    figures and report.md into --out (default: a new folder under runs/).
+    """
     from ..report.run_report import save_run
 
     sc = scenario_from_args(args, controller=args.controller)
@@ -47,6 +53,10 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _compare(args: argparse.Namespace) -> int:
+    """run several controllers on one scenario and overlay them
+
+    One table and overlay figures (thesis Figs. 5.24-5.27).
+    """
     from ..report.figures import compare_figures
     from ..report.tables import markdown_table
 
@@ -93,6 +103,7 @@ def _compare(args: argparse.Namespace) -> int:
 
 
 def _scenarios(args: argparse.Namespace) -> int:
+    """list the built-in scenarios"""
     if args.show:
         print(load_scenario(args.show).to_toml())
         return 0
@@ -107,12 +118,7 @@ def _scenarios(args: argparse.Namespace) -> int:
 
 def register(sub: Any) -> None:
     """Add ``run``, ``compare`` and ``scenarios``."""
-    p = sub.add_parser(
-        "run",
-        help="run a scenario (default: the thesis experiment) and save data, figures, report",
-        description="Simulate a scenario, print its metrics and write timeseries.csv, "
-        "metrics.json, figures and report.md into --out (default: a new folder under runs/).",
-    )
+    p = add_command(sub, "run", _run)
     add_scenario_options(p)
     p.add_argument(
         "--controller",
@@ -121,13 +127,8 @@ def register(sub: Any) -> None:
         "where they are gains of it, else replaced with a note)",
     )
     p.add_argument("--out", metavar="DIR", help="output folder")
-    p.set_defaults(func=_run)
 
-    p = sub.add_parser(
-        "compare",
-        help="run several controllers on one scenario and overlay them",
-        description="One table and overlay figures (thesis Figs. 5.24-5.27).",
-    )
+    p = add_command(sub, "compare", _compare)
     add_scenario_options(p)
     p.add_argument(
         "--controllers",
@@ -135,8 +136,6 @@ def register(sub: Any) -> None:
         help="comma-separated controller names (default: anftsmc,csmc,csmc-thesis)",
     )
     p.add_argument("--out", metavar="DIR", help="output folder")
-    p.set_defaults(func=_compare)
 
-    p = sub.add_parser("scenarios", help="list the built-in scenarios")
+    p = add_command(sub, "scenarios", _scenarios)
     p.add_argument("--show", metavar="NAME", help="print one scenario as TOML")
-    p.set_defaults(func=_scenarios)

@@ -9,7 +9,7 @@ from typing import Any
 
 from .. import control
 from ..scenarios import Scenario
-from ._args import int_at_least, positive_int
+from ._args import add_command, add_list_option, int_at_least, positive_int
 from ._scenario import add_scenario_options, default_out, scenario_from_args
 
 
@@ -19,11 +19,10 @@ def _common(p: argparse.ArgumentParser, *, vary: bool = True, resume: bool = Tru
     if vary:
         from ..studies.sampling import vary_help
 
-        p.add_argument(
+        add_list_option(
+            p,
             "--vary",
-            action="append",
-            default=[],
-            metavar="KEY=SPREAD",
+            "KEY=SPREAD",
             help="an uncertain parameter, KEY=X (the key's default spread) or KEY=A:B "
             f"(uniform); keys: {vary_help()}; repeat for several (see docs/studies.md)",
         )
@@ -93,6 +92,23 @@ def _study(args: argparse.Namespace, sc: Scenario, out: Path, fn: Any, **kwargs:
     return _run_with_backend(args, out, fn, **common, **kwargs)
 
 
+def _gain_study(args: argparse.Namespace, tag: str, fn: Any, report: str, **kwargs: Any) -> Path:
+    """Run the study ``fn`` on the command line's scenario, print its ``report``; its folder."""
+    sc = _base(args)
+    out = _out(args, sc, tag)
+    res = _study(args, sc, out, fn, **kwargs)
+    print(res.out.joinpath(report).read_text())
+    return out
+
+
+def _family(args: argparse.Namespace) -> dict[str, Any]:
+    """The options ``sweep`` and ``tune`` share: --controller, --samples, --weights."""
+    from ..studies.cost import parse_weights
+
+    weights = parse_weights(args.weights)
+    return {"controller": args.controller, "n_samples": args.samples, "weights": weights}
+
+
 def _saved(out: Path) -> int:
     from ..studies.store import read_results
 
@@ -127,6 +143,12 @@ def _print_metrics(summary: list[dict[str, Any]]) -> None:
 
 
 def _montecarlo(args: argparse.Namespace) -> int:
+    """Monte Carlo robustness study: sample uncertain parameters, run them all
+
+    Sample the --vary parameters N times, run every robot on the compiled batch engine,
+    and write results.csv (one row per run, as they finish), summary.csv, report.md,
+    figures and the worst runs as scenario files. Resumable with --resume.
+    """
     from ..studies.montecarlo import run_montecarlo
     from ..studies.sampling import check_specs, parse_vary
 
@@ -163,80 +185,66 @@ def _montecarlo(args: argparse.Namespace) -> int:
 
 
 def _sweep(args: argparse.Namespace) -> int:
+    """sweep a grid of gains (heat maps for two keys)
+
+    Run every point of a gain grid on the same Monte Carlo samples; writes results.csv,
+    points.csv (cost, mean RMS, chattering per point), heat maps, best.toml.
+    """
     from ..studies.sweep import run_sweep
 
-    sc = _base(args)
-    out = _out(args, sc, "sweep")
-    from ..studies.cost import parse_weights
-
-    res = _study(
-        args,
-        sc,
-        out,
-        run_sweep,
-        grid=args.grid,
-        controller=args.controller,
-        n_samples=args.samples,
-        weights=parse_weights(args.weights),
-    )
-    print(res.out.joinpath("report.md").read_text())
+    out = _gain_study(args, "sweep", run_sweep, "report.md", grid=args.grid, **_family(args))
     print(f"results in {out}/ (results.csv, points.csv, report.md, best.toml, figures/)")
     return 0
 
 
 def _tune(args: argparse.Namespace) -> int:
-    from ..studies.cost import parse_weights
+    """tune gains with scipy.optimize over Monte Carlo samples
+
+    Minimise the study cost (RMS, chattering, torque-limit and divergence penalties;
+    docs/studies.md) over log-gains; writes tuned.toml for `deltarobot run`.
+    """
     from ..studies.tune import run_tune
 
-    sc = _base(args)
-    out = _out(args, sc, "tune")
     keys = [k.strip() for k in args.gains.split(",") if k.strip()] if args.gains else None
-    res = _study(
+    out = _gain_study(
         args,
-        sc,
-        out,
+        "tune",
         run_tune,
-        controller=args.controller,
+        "report.md",
         keys=keys,
         bounds=args.bounds,
-        n_samples=args.samples,
         budget=args.budget,
         method=args.method,
-        weights=parse_weights(args.weights),
+        **_family(args),
     )
-    print(res.out.joinpath("report.md").read_text())
     print(f"tuned scenario: {out / 'tuned.toml'} (deltarobot run {out / 'tuned.toml'})")
     return 0
 
 
 def _pareto(args: argparse.Namespace) -> int:
+    """precision against chattering: Pareto fronts per controller family
+
+    Sweep 1-2 key gains of each family on the same samples and compare the fronts of
+    joint RMS against chattering; pareto.md says who dominates where.
+    """
     from ..studies.pareto import run_pareto
 
-    sc = _base(args)
-    out = _out(args, sc, "pareto")
-    res = _study(
+    out = _gain_study(
         args,
-        sc,
-        out,
+        "pareto",
         run_pareto,
+        "pareto.md",
         controllers=[c.strip() for c in args.controllers.split(",")],
         grid=args.grid,
         n_samples=args.samples,
     )
-    print(res.out.joinpath("pareto.md").read_text())
     print(f"fronts in {out}/ (pareto.md, fronts.csv, pareto.png, one sweep folder per family)")
     return 0
 
 
 def register(sub: Any) -> None:
     """Add ``montecarlo``, ``sweep``, ``tune`` and ``pareto``."""
-    p = sub.add_parser(
-        "montecarlo",
-        help="Monte Carlo robustness study: sample uncertain parameters, run them all",
-        description="Sample the --vary parameters N times, run every robot on the compiled "
-        "batch engine, and write results.csv (one row per run, as they finish), summary.csv, "
-        "report.md, figures and the worst runs as scenario files. Resumable with --resume.",
-    )
+    p = add_command(sub, "montecarlo", _montecarlo, replace_controller=True)
     _common(p)
     p.add_argument("--n", type=positive_int, default=100, help="number of runs (default 100)")
     p.add_argument(
@@ -252,44 +260,29 @@ def register(sub: Any) -> None:
         default="rms_joint_error_rad",
         help="metric column that ranks the worst runs (default rms_joint_error_rad)",
     )
-    p.set_defaults(func=_montecarlo, replace_controller=True)
 
-    p = sub.add_parser(
-        "sweep",
-        help="sweep a grid of gains (heat maps for two keys)",
-        description="Run every point of a gain grid on the same Monte Carlo samples; "
-        "writes results.csv, points.csv (cost, mean RMS, chattering per point), heat maps, "
-        "best.toml.",
-    )
+    p = add_command(sub, "sweep", _sweep)
     _common(p)
     p.add_argument("--controller", choices=control.NAMES, help="controller family (named gains)")
-    p.add_argument(
+    add_list_option(
+        p,
         "--grid",
-        action="append",
-        default=[],
+        "KEY=SPEC",
         required=True,
-        metavar="KEY=SPEC",
         help="a gain axis: KEY=A:B:N (linear), KEY=A:B:N:log or KEY=a,b,c; "
         "keys are gain names or epsilon (switching parameter) and lambda",
     )
     p.add_argument("--samples", type=positive_int, default=1, help="samples per point")
     p.add_argument("--weights", metavar="W", help="cost weights, e.g. rms=1,chattering=0.05")
-    p.set_defaults(func=_sweep)
 
-    p = sub.add_parser(
-        "tune",
-        help="tune gains with scipy.optimize over Monte Carlo samples",
-        description="Minimise the study cost (RMS, chattering, torque-limit and divergence "
-        "penalties; docs/studies.md) over log-gains; writes tuned.toml for `deltarobot run`.",
-    )
+    p = add_command(sub, "tune", _tune)
     _common(p, resume=False)
     p.add_argument("--controller", choices=control.NAMES, help="controller family (named gains)")
     p.add_argument("--gains", metavar="K1,K2", help="gains to tune (default per family)")
-    p.add_argument(
+    add_list_option(
+        p,
         "--bounds",
-        action="append",
-        default=[],
-        metavar="KEY=A:B",
+        "KEY=A:B",
         help="search range of a gain (default a factor 10 around the start)",
     )
     p.add_argument("--samples", type=positive_int, default=4, help="samples per evaluation")
@@ -301,22 +294,14 @@ def register(sub: Any) -> None:
         help="optimiser (default nelder-mead)",
     )
     p.add_argument("--weights", metavar="W", help="cost weights, e.g. rms=1,chattering=0.05")
-    p.set_defaults(func=_tune)
 
-    p = sub.add_parser(
-        "pareto",
-        help="precision against chattering: Pareto fronts per controller family",
-        description="Sweep 1-2 key gains of each family on the same samples and compare "
-        "the fronts of joint RMS against chattering; pareto.md says who dominates where.",
-    )
+    p = add_command(sub, "pareto", _pareto)
     _common(p)
     p.add_argument("--controllers", default="anftsmc,csmc", help="families (default anftsmc,csmc)")
-    p.add_argument(
+    add_list_option(
+        p,
         "--grid",
-        action="append",
-        default=[],
-        metavar="FAMILY.KEY=SPEC",
+        "FAMILY.KEY=SPEC",
         help="a family's gain axis, e.g. csmc.k_s=0.5:8:5:log (default grids per family)",
     )
     p.add_argument("--samples", type=positive_int, default=4, help="samples per point")
-    p.set_defaults(func=_pareto)

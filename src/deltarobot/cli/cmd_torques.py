@@ -14,35 +14,28 @@ from typing import Any
 import numpy as np
 
 from .. import presets
-from ._args import int_at_least
+from ._args import add_command, add_preset_option, int_at_least
 
 
 def register(subparsers: Any) -> None:
     """Add the ``torques`` sub-command."""
-    p = subparsers.add_parser(
-        "torques",
-        help="inverse-dynamics torques of the thesis circle, lumped and rigid models",
-        description=(
-            "Joint torques tau = M q'' + C q' + G that make the platform follow the thesis "
-            "circle (radius 0.254 m about (0, 0, -0.762) m, 0.5 Hz, 2 s), for the lumped "
-            "and the rigid model. Writes torques.csv and torques.png into --out."
-        ),
-    )
-    p.add_argument(
-        "--preset", choices=presets.NAMES, default="thesis", help="robot (default thesis)"
-    )
-    p.add_argument("--out", metavar="DIR", required=True, help="output directory")
+    p = add_command(subparsers, "torques", run_torques)
+    add_preset_option(p, out=True)
     p.add_argument(
         "--samples",
         type=int_at_least(2),
         default=401,
         help="time samples over the 2 s (default 401)",
     )
-    p.set_defaults(func=run_torques)
 
 
 def run_torques(args: argparse.Namespace) -> int:
-    """``deltarobot torques``."""
+    """inverse-dynamics torques of the thesis circle, lumped and rigid models
+
+    Joint torques tau = M q'' + C q' + G that make the platform follow the thesis circle
+    (radius 0.254 m about (0, 0, -0.762) m, 0.5 Hz, 2 s), for the lumped and the rigid
+    model. Writes torques.csv and torques.png into --out.
+    """
     from ..dynamics import LumpedModel, RigidModel
     from ..references import joint_reference
     from ..report.torques_figure import torques_figure

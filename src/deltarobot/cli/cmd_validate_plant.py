@@ -9,27 +9,15 @@ from typing import Any
 
 from .. import presets
 from ..errors import DeltaRobotError
-from ._args import positive_float
+from ._args import add_command, add_preset_option, positive_float
 
 
 def register(subparsers: Any) -> None:
     """Add the ``validate-plant`` sub-command."""
     from ..plants.mujoco import DEFAULT_INTEGRATOR, DEFAULT_TIMESTEP, Integrator
 
-    parser = subparsers.add_parser(
-        "validate-plant",
-        help="compare the MuJoCo plant with the rigid model on the same torques",
-        description=(
-            "Run the MuJoCo multibody plant and the exact rigid model open loop from the "
-            "same state with the same torques (the rigid model's inverse dynamics of the "
-            "thesis circle, held for 1 ms each) and report the largest joint deviation "
-            "[rad] and the largest gap of the forearm-platform constraints [m]. "
-            "Needs the optional dependency: pip install 'deltarobot[mujoco]'."
-        ),
-    )
-    parser.add_argument(
-        "--preset", default="thesis", choices=presets.NAMES, help="robot (default: thesis)"
-    )
+    parser = add_command(subparsers, "validate-plant", _run)
+    add_preset_option(parser)
     parser.add_argument(
         "--duration", type=positive_float, default=1.0, help="simulated time [s] (default 1)"
     )
@@ -46,10 +34,17 @@ def register(subparsers: Any) -> None:
         help=f"MuJoCo integrator (default {DEFAULT_INTEGRATOR.value})",
     )
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
-    parser.set_defaults(func=_run)
 
 
 def _run(args: argparse.Namespace) -> int:
+    """compare the MuJoCo plant with the rigid model on the same torques
+
+    Run the MuJoCo multibody plant and the exact rigid model open loop from the same
+    state with the same torques (the rigid model's inverse dynamics of the thesis
+    circle, held for 1 ms each) and report the largest joint deviation [rad] and the
+    largest gap of the forearm-platform constraints [m]. Needs the optional dependency:
+    pip install 'deltarobot[mujoco]'.
+    """
     from ..plants.validation import validate_against_rigid
 
     robot = presets.get(args.preset)
