@@ -35,21 +35,30 @@ DEGENERATE = 4
 @njit_kernel
 def ik_leg(big_r, r, rf, re, x, y, z):
     """Joint angle [rad] of leg 1 for the platform at local ``(x, y, z)``; NaN if unreachable."""
+    return ik_leg_trig(big_r, r, rf, re, x, y, z)[0]
+
+
+@njit_kernel
+def ik_leg_trig(big_r, r, rf, re, x, y, z):
+    """``(θ, cos θ, sin θ)`` of :func:`ik_leg`, the cosine and sine from the closed form
+    itself (no further transcendental call); NaNs if unreachable."""
     dy = y - r + big_r  # from the joint to the platform attachment, in the leg plane
     dz = z
     rho2 = re * re - x * x  # squared radius of the forearm sphere cut by the leg plane
     d2 = dy * dy + dz * dz
     if rho2 <= 0.0 or d2 == 0.0:
-        return math.nan
+        return math.nan, math.nan, math.nan
     d = math.sqrt(d2)
     c = -(rf * rf + d2 - rho2) / (2.0 * rf * d)
     if c < -1.0 or c > 1.0:
-        return math.nan
+        return math.nan, math.nan, math.nan
     # elbow-out branch: the elbow lies on the outer side of the joint-attachment line
     theta = math.atan2(dz, dy) + math.acos(c)
     if theta > math.pi:
         theta -= 2.0 * math.pi
-    return theta
+    # θ = α + β with (cos α, sin α) = (dy, dz) / d and (cos β, sin β) = (c, √(1 - c²))
+    sb = math.sqrt(1.0 - c * c)
+    return theta, (dy * c - dz * sb) / d, (dz * c + dy * sb) / d
 
 
 @njit_kernel
@@ -73,21 +82,25 @@ def sphere_centres(geom, theta, c_out, u_out, w_out):
 
     Rows of ``c_out``, ``u_out = ∂c_i/∂θ_i`` [m/rad] and ``w_out = ∂²c_i/∂θ_i²``, (3, 3).
     """
-    big_r, r, rf = geom[0], geom[1], geom[2]
     for i in range(3):
-        ct = math.cos(theta[i])
-        st = math.sin(theta[i])
-        yl = -(big_r - r) - rf * ct
-        zl = -rf * st
-        c_out[i, 0] = -SIN_PHI[i] * yl
-        c_out[i, 1] = COS_PHI[i] * yl
-        c_out[i, 2] = zl
-        u_out[i, 0] = -SIN_PHI[i] * rf * st
-        u_out[i, 1] = COS_PHI[i] * rf * st
-        u_out[i, 2] = -rf * ct
-        w_out[i, 0] = -SIN_PHI[i] * rf * ct
-        w_out[i, 1] = COS_PHI[i] * rf * ct
-        w_out[i, 2] = rf * st
+        centre_row(geom, i, math.cos(theta[i]), math.sin(theta[i]), c_out, u_out, w_out)
+
+
+@njit_kernel
+def centre_row(geom, i, ct, st, c_out, u_out, w_out):
+    """Row ``i`` of :func:`sphere_centres` from ``cos θ_i``, ``sin θ_i``."""
+    big_r, r, rf = geom[0], geom[1], geom[2]
+    yl = -(big_r - r) - rf * ct
+    zl = -rf * st
+    c_out[i, 0] = -SIN_PHI[i] * yl
+    c_out[i, 1] = COS_PHI[i] * yl
+    c_out[i, 2] = zl
+    u_out[i, 0] = -SIN_PHI[i] * rf * st
+    u_out[i, 1] = COS_PHI[i] * rf * st
+    u_out[i, 2] = -rf * ct
+    w_out[i, 0] = -SIN_PHI[i] * rf * ct
+    w_out[i, 1] = COS_PHI[i] * rf * ct
+    w_out[i, 2] = rf * st
 
 
 @njit_kernel
@@ -299,101 +312,139 @@ def thesis_jacobians_batch(geom, theta, jp_out, jt_out, status_out):
 
 
 @njit_kernel
-def smallest_singular_value(a):
-    """Smallest singular value of the 3x3 ``a``: the square root of the smallest
-    eigenvalue of ``aᵀa``, by the closed form for symmetric 3x3 matrices (Smith 1961);
-    absolute error about 1e-8 of the largest singular value near a singular ``a``."""
-    s00 = a[0, 0] * a[0, 0] + a[1, 0] * a[1, 0] + a[2, 0] * a[2, 0]
-    s11 = a[0, 1] * a[0, 1] + a[1, 1] * a[1, 1] + a[2, 1] * a[2, 1]
-    s22 = a[0, 2] * a[0, 2] + a[1, 2] * a[1, 2] + a[2, 2] * a[2, 2]
-    s01 = a[0, 0] * a[0, 1] + a[1, 0] * a[1, 1] + a[2, 0] * a[2, 1]
-    s02 = a[0, 0] * a[0, 2] + a[1, 0] * a[1, 2] + a[2, 0] * a[2, 2]
-    s12 = a[0, 1] * a[0, 2] + a[1, 1] * a[1, 2] + a[2, 1] * a[2, 2]
-    off = s01 * s01 + s02 * s02 + s12 * s12
-    mean = (s00 + s11 + s22) / 3.0
-    d0, d1, d2 = s00 - mean, s11 - mean, s22 - mean
-    spread = math.sqrt((d0 * d0 + d1 * d1 + d2 * d2 + 2.0 * off) / 6.0)
-    if spread == 0.0:
-        return math.sqrt(max(mean, 0.0))
-    b00, b11, b22 = d0 / spread, d1 / spread, d2 / spread
-    b01, b02, b12 = s01 / spread, s02 / spread, s12 / spread
+def conditioning(jac):
+    """``(κ, σ_min)`` of a 3x3 matrix from the eigenvalues of ``JᵀJ`` (closed form).
+
+    σ_min is taken as ``|det J| / (σ_1 σ_2)``, which keeps its relative accuracy far
+    closer to a singularity than the smallest eigenvalue itself would.
+    """
+    m00 = jac[0, 0] * jac[0, 0] + jac[1, 0] * jac[1, 0] + jac[2, 0] * jac[2, 0]
+    m11 = jac[0, 1] * jac[0, 1] + jac[1, 1] * jac[1, 1] + jac[2, 1] * jac[2, 1]
+    m22 = jac[0, 2] * jac[0, 2] + jac[1, 2] * jac[1, 2] + jac[2, 2] * jac[2, 2]
+    m01 = jac[0, 0] * jac[0, 1] + jac[1, 0] * jac[1, 1] + jac[2, 0] * jac[2, 1]
+    m02 = jac[0, 0] * jac[0, 2] + jac[1, 0] * jac[1, 2] + jac[2, 0] * jac[2, 2]
+    m12 = jac[0, 1] * jac[0, 2] + jac[1, 1] * jac[1, 2] + jac[2, 1] * jac[2, 2]
     det = (
+        jac[0, 0] * (jac[1, 1] * jac[2, 2] - jac[1, 2] * jac[2, 1])
+        - jac[0, 1] * (jac[1, 0] * jac[2, 2] - jac[1, 2] * jac[2, 0])
+        + jac[0, 2] * (jac[1, 0] * jac[2, 1] - jac[1, 1] * jac[2, 0])
+    )
+    q = (m00 + m11 + m22) / 3.0
+    off = m01 * m01 + m02 * m02 + m12 * m12
+    p2 = (m00 - q) ** 2 + (m11 - q) ** 2 + (m22 - q) ** 2 + 2.0 * off
+    if p2 <= 1e-30 * q * q:
+        if q <= 0.0:
+            return math.inf, 0.0
+        return 1.0, math.sqrt(q)  # isotropic
+    p = math.sqrt(p2 / 6.0)
+    b00 = (m00 - q) / p
+    b11 = (m11 - q) / p
+    b22 = (m22 - q) / p
+    b01 = m01 / p
+    b02 = m02 / p
+    b12 = m12 / p
+    r = 0.5 * (
         b00 * (b11 * b22 - b12 * b12)
         - b01 * (b01 * b22 - b12 * b02)
         + b02 * (b01 * b12 - b11 * b02)
     )
-    r = min(max(0.5 * det, -1.0), 1.0)
-    smallest = mean + 2.0 * spread * math.cos(math.acos(r) / 3.0 + 2.0 * math.pi / 3.0)
-    return math.sqrt(max(smallest, 0.0))
+    r = min(1.0, max(-1.0, r))
+    phi = math.acos(r) / 3.0
+    lam1 = q + 2.0 * p * math.cos(phi)
+    lam3 = q + 2.0 * p * math.cos(phi + 2.0 * math.pi / 3.0)
+    lam2 = 3.0 * q - lam1 - lam3
+    if lam2 < lam3:
+        lam2 = lam3
+    if det == 0.0 or lam1 <= 0.0 or lam2 <= 0.0:
+        return math.inf, 0.0
+    s1 = math.sqrt(lam1)
+    s_min = abs(det) / (s1 * math.sqrt(lam2))
+    return s1 / s_min, s_min
 
 
 #: ``reference_batch`` statuses of a point that IK reaches (unreachable: the leg, 1-3)
 CLOSE_TO_INVERSE, CLOSE_TO_DIRECT, NOT_INVERTIBLE = -1, -2, -3
 
 
+@njit_kernel
+def _reference_point(geom, p, v, a, tol, q, dq, ddq, c, u, w, jp, scratch):
+    """One point of :func:`reference_batch` into ``q``, ``dq``, ``ddq`` (3,); returns its
+    status. ``c``, ``u``, ``w``, ``jp``, ``scratch`` (3, 3) are work arrays."""
+    for i in range(3):
+        # the point in leg i's frame (rotation by -phi_i), as ik_point
+        xl = COS_PHI[i] * p[0] + SIN_PHI[i] * p[1]
+        yl = -SIN_PHI[i] * p[0] + COS_PHI[i] * p[1]
+        q[i], ct, st = ik_leg_trig(geom[0], geom[1], geom[2], geom[3], xl, yl, p[2])
+        if math.isnan(q[i]):
+            return 1 + i
+        centre_row(geom, i, ct, st, c, u, w)
+    re = geom[3]
+    inverse = math.inf
+    for i in range(3):
+        for k in range(3):
+            jp[i, k] = (p[k] - c[i, k]) / re
+        inverse = min(inverse, abs(jp[i, 0] * u[i, 0] + jp[i, 1] * u[i, 1] + jp[i, 2] * u[i, 2]))
+    if inverse / geom[2] < tol:
+        return CLOSE_TO_INVERSE
+    if 2.0 * abs(inv3(jp, scratch)) / 3.0 < tol and conditioning(jp)[1] < tol:
+        return CLOSE_TO_DIRECT
+    if inverse == 0.0:
+        return NOT_INVERTIBLE
+    for i in range(3):
+        # b_i = A_i / re, B_ii / re = b_i · u_i; leg i closes |p - c_i| = re, so
+        # b_i · (ṗ - u_i θ̇_i) = 0 and, once more in time, the rate and acceleration:
+        b0, b1, b2 = jp[i, 0], jp[i, 1], jp[i, 2]
+        bu = b0 * u[i, 0] + b1 * u[i, 1] + b2 * u[i, 2]
+        dq[i] = (b0 * v[0] + b1 * v[1] + b2 * v[2]) / bu
+        r0 = v[0] - u[i, 0] * dq[i]
+        r1 = v[1] - u[i, 1] * dq[i]
+        r2 = v[2] - u[i, 2] * dq[i]
+        bw = b0 * w[i, 0] + b1 * w[i, 1] + b2 * w[i, 2]
+        ba = b0 * a[0] + b1 * a[1] + b2 * a[2]
+        ddq[i] = ((r0 * r0 + r1 * r1 + r2 * r2) / re + ba - bw * dq[i] * dq[i]) / bu
+    return OK
+
+
 @njit_parallel
 def reference_batch(geom, p, v, a, singularity_tol, q_out, dq_out, ddq_out, status_out):
-    """Joint reference of a platform path, one pass per point (in parallel):
-    ``q = IK(p)``, ``q̇ = J⁻¹ ṗ``, ``q̈ = J⁻¹ (p̈ - J̇ q̇)``, and the singularity checks.
+    """Joint reference of a platform path, one pass per point (in parallel): ``q = IK(p)``,
+    the rates and accelerations of each leg's closure ``|p - c_i(θ_i)| = re``,
+
+        ``θ̇_i = b_i · ṗ / (b_i · u_i)``,
+        ``θ̈_i = (|ṗ - u_i θ̇_i|² / re + b_i · p̈ - b_i · w_i θ̇_i²) / (b_i · u_i)``,
+
+    (``b_i`` the unit forearm vector, ``u_i``, ``w_i`` the first and second derivatives
+    of the sphere centre ``c_i`` in ``θ_i``: the same as ``J⁻¹ ṗ`` and
+    ``J⁻¹ (p̈ - J̇ θ̇)``, leg by leg), and the singularity checks.
 
     Parameters
     ----------
     geom : (4,) [m]; p, v, a : (N, 3) platform position [m], velocity [m/s] and
     acceleration [m/s²]; singularity_tol : threshold on the two measures of
-    ``kinematics.singularity_measures`` (``inverse`` = min_i |J_θ,ii| / rf, ``direct`` =
-    the smallest singular value of the unit-row ``J_p``); q_out, dq_out, ddq_out : (N, 3)
+    ``kinematics.singularity_measures`` (``inverse`` = min_i |b_i · u_i| / rf, ``direct``
+    = the smallest singular value of the unit-row ``J_p``); q_out, dq_out, ddq_out : (N, 3)
     out [rad], [rad/s], [rad/s²]; status_out : (N,) out: 0, the leg (1-3) that cannot
     reach the point, ``CLOSE_TO_INVERSE``, ``CLOSE_TO_DIRECT`` (a measure below the
-    threshold) or ``NOT_INVERTIBLE``.
-
-    ``J⁻¹ = B⁻¹ A`` with ``A`` the forearm rows and ``B`` diagonal (module docstring),
-    so no 3x3 system is solved. The direct measure is computed only where its lower
-    bound ``2 |det J_p| / 3`` (``λ_min ≥ 4 det S / tr(S)²`` for ``S = J_pᵀ J_p``,
-    ``tr S = 3``) does not already clear the threshold.
+    threshold) or ``NOT_INVERTIBLE``. The direct measure is computed only where its
+    lower bound ``2 |det J_p| / 3`` (``λ_min ≥ 4 det S / tr(S)²`` for ``S = J_pᵀ J_p``,
+    ``tr S = 3``) does not clear the threshold.
     """
-    re = geom[3]
-    rf = geom[2]
-    for n in prange(p.shape[0]):
-        work = np.empty((N_WORK, 3, 3))
-        amat = work[W_A]
-        u = work[W_U]
+    n_points = p.shape[0]
+    n_chunks = min(n_points, 64)
+    for chunk in prange(n_chunks):  # work arrays per chunk, not per point
+        c = np.empty((3, 3))
+        u = np.empty((3, 3))
+        w = np.empty((3, 3))
         jp = np.empty((3, 3))
-        pk = np.empty(3)
-        jac = np.empty((3, 3))
-        jdot = np.empty((3, 3))
-        qn = np.empty(3)
-        dqn = np.empty(3)
-        bii = np.empty(3)
-        st = ik_point(geom, p[n, 0], p[n, 1], p[n, 2], qn)
-        for i in range(3):
-            q_out[n, i] = qn[i]
-        status_out[n] = st
-        if st != OK:
-            continue
-        if position_jacobian(geom, qn, work, pk, jac, 0.0) != OK:
-            status_out[n] = NOT_INVERTIBLE
-            continue
-        inverse = math.inf
-        for i in range(3):
-            bii[i] = amat[i, 0] * u[i, 0] + amat[i, 1] * u[i, 1] + amat[i, 2] * u[i, 2]
-            inverse = min(inverse, abs(bii[i]) / (re * rf))
-            for k in range(3):
-                jp[i, k] = amat[i, k] / re
-        if inverse < singularity_tol:
-            status_out[n] = CLOSE_TO_INVERSE
-            continue
-        det = inv3(jp, jdot)  # jdot as scratch here
-        if 2.0 * abs(det) / 3.0 < singularity_tol and smallest_singular_value(jp) < singularity_tol:
-            status_out[n] = CLOSE_TO_DIRECT
-            continue
-        if inverse == 0.0:
-            status_out[n] = NOT_INVERTIBLE
-            continue
-        for i in range(3):
-            dqn[i] = (amat[i, 0] * v[n, 0] + amat[i, 1] * v[n, 1] + amat[i, 2] * v[n, 2]) / bii[i]
-            dq_out[n, i] = dqn[i]
-        jacobian_rate(work, jac, dqn, jdot)
-        for k in range(3):
-            pk[k] = a[n, k] - (jdot[k, 0] * dqn[0] + jdot[k, 1] * dqn[1] + jdot[k, 2] * dqn[2])
-        for i in range(3):
-            ddq_out[n, i] = (amat[i, 0] * pk[0] + amat[i, 1] * pk[1] + amat[i, 2] * pk[2]) / bii[i]
+        scratch = np.empty((3, 3))
+        q = np.zeros(3)
+        dq = np.zeros(3)
+        ddq = np.zeros(3)
+        for n in range(chunk * n_points // n_chunks, (chunk + 1) * n_points // n_chunks):
+            status_out[n] = _reference_point(
+                geom, p[n], v[n], a[n], singularity_tol, q, dq, ddq, c, u, w, jp, scratch
+            )
+            for i in range(3):
+                q_out[n, i] = q[i]
+                dq_out[n, i] = dq[i]
+                ddq_out[n, i] = ddq[i]

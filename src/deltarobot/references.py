@@ -196,8 +196,7 @@ def check_workspace(
     TypeError
         ``trajectory`` does not provide ``evaluate``, ``period`` and ``duration``.
     """
-    tt, p, v, a = _evaluate(trajectory, t)
-    _joint_path(robot, tt, p, v, a, singularity_tol)
+    joint_reference(robot, trajectory, t, singularity_tol=singularity_tol)
 
 
 def joint_reference(
@@ -207,16 +206,8 @@ def joint_reference(
     *,
     singularity_tol: float = SINGULARITY_TOL,
 ) -> JointReference:
-    """Joint angles, rates and accelerations that follow ``trajectory`` at the times ``t``.
-
-    Parameters
-    ----------
-    robot : DeltaRobot
-    trajectory : Trajectory
-    t : array_like, shape (N,)
-        Times [s].
-    singularity_tol : float, optional
-        As :func:`check_workspace`, which is called first.
+    """Joint angles, rates and accelerations that follow ``trajectory`` at the times ``t``
+    (N,) [s], after the checks of :func:`check_workspace` (same parameters).
 
     Returns
     -------

@@ -170,51 +170,38 @@ def _load_reference(spec, w, ri):
 
 
 @njit_kernel
-def controller_step(spec, w, t, ri):
-    """The control law at the measured state ``w.q``, ``w.dq``, ``w.z`` and the reference
-    of half-step index ``ri``, from the controller's model (configuration dependent,
-    or frozen), saturated; into ``w.tau``, ``w.zdot``, ``w.s``. Returns a status."""
+def _law(spec, w, t, ri, measured, tau, s):
+    """The control law at ``w.q``, ``w.dq``, ``w.z`` and the reference of half-step index
+    ``ri``, saturated, into ``tau``, ``w.zdot``, ``s``; returns a status. The controller's
+    model (unless frozen) takes its kinematics at a ``measured`` state itself, or else
+    shares the plant's already in ``w`` (same geometry, same state: an RK4 stage)."""
     _load_reference(spec, w, ri)
-    if spec.frozen:
-        control_law(
-            spec.kind, spec.gains, t, w.q, w.dq, w.qd, w.dqd, w.ddqd, w.z, w.fm, w.fc, w.fg,
-            w.tau, w.zdot, w.s,
-        )  # fmt: skip
-    else:
-        st = model_terms(
-            spec.geom, spec.model_params, w.q, w.dq, w.kin, w.p, w.jac, w.jdot, w.m0, w.c0,
-            w.g0, SING_TOL,
-        )  # fmt: skip
-        if st != 0:
-            return st
-        control_law(
-            spec.kind, spec.gains, t, w.q, w.dq, w.qd, w.dqd, w.ddqd, w.z, w.m0, w.c0, w.g0,
-            w.tau, w.zdot, w.s,
-        )  # fmt: skip
-    _saturate(w.tau, spec.torque_limit)
+    m0, c0, g0 = w.fm, w.fc, w.fg
+    if not spec.frozen:
+        m0, c0, g0 = w.m0, w.c0, w.g0
+        if measured:
+            st = model_terms(
+                spec.geom, spec.model_params, w.q, w.dq, w.kin, w.p, w.jac, w.jdot, m0, c0, g0,
+                SING_TOL,
+            )  # fmt: skip
+            if st != 0:
+                return st
+        else:
+            terms_from_kinematics(
+                spec.model_params, spec.geom[2], w.q, w.dq, w.u, w.w, w.jac, w.jdot, m0, c0, g0
+            )
+    control_law(
+        spec.kind, spec.gains, t, w.q, w.dq, w.qd, w.dqd, w.ddqd, w.z, m0, c0, g0, tau, w.zdot, s
+    )
+    _saturate(tau, spec.torque_limit)
     return 0
 
 
 @njit_kernel
-def _stage_control(spec, w, t, ri):
-    """The continuous law at an RK4 stage, sharing the plant's kinematics already in
-    ``w`` (same geometry); into ``w.tau_stage``, ``w.zdot``, ``w.s_stage``."""
-    _load_reference(spec, w, ri)
-    if spec.frozen:
-        control_law(
-            spec.kind, spec.gains, t, w.q, w.dq, w.qd, w.dqd, w.ddqd, w.z, w.fm, w.fc, w.fg,
-            w.tau_stage, w.zdot, w.s_stage,
-        )  # fmt: skip
-    else:
-        terms_from_kinematics(
-            spec.model_params, spec.geom[2], w.q, w.dq, w.u, w.w, w.jac, w.jdot, w.m0, w.c0,
-            w.g0,
-        )  # fmt: skip
-        control_law(
-            spec.kind, spec.gains, t, w.q, w.dq, w.qd, w.dqd, w.ddqd, w.z, w.m0, w.c0, w.g0,
-            w.tau_stage, w.zdot, w.s_stage,
-        )  # fmt: skip
-    _saturate(w.tau_stage, spec.torque_limit)
+def controller_step(spec, w, t, ri):
+    """The sampled law at the measured state ``w.q``, ``w.dq``, ``w.z`` into ``w.tau``,
+    ``w.zdot``, ``w.s`` (see :func:`_law`); returns a status."""
+    return _law(spec, w, t, ri, True, w.tau, w.s)
 
 
 @njit_kernel
@@ -302,7 +289,7 @@ def run_one(spec, out):
                 for i in range(nz):
                     kbuf[stg, 6 + i] = 0.0
             else:
-                _stage_control(spec, w, ts, 2 * k + stage_ref[stg])
+                _law(spec, w, ts, 2 * k + stage_ref[stg], False, tau_stage, s_stage)
                 for i in range(nz):
                     kbuf[stg, 6 + i] = zdot[i]
                 if stg == 0:

@@ -164,26 +164,12 @@ def build_spec(scenario: Scenario, reference: JointReference | None = None) -> L
     # at rest on the first point, or off it by the scenario's initial error
     x0 = np.concatenate([ref.q[0] + np.asarray(scenario.initial_error), np.zeros(3), z0])
     return LoopSpec(
-        geom=robot.geometry(),
-        plant_params=plant_params,
-        model_params=model_params,
-        frozen=frozen,
-        fixed=fixed,
-        kind=kind,
-        gains=gains,
-        nz=nz,
-        torque_limit=float(scenario.effective_torque_limit),
-        run=run_settings(scenario, timing),
-        dist=disturbance_table(scenario),
-        x0=x0,
-        h=timing.step,
-        n_steps=timing.n_steps,
-        sampled=timing.sampled,
-        ratio=timing.ratio,
-        q_ref=ref.q,
-        dq_ref=ref.dq,
-        ddq_ref=ref.ddq,
-    )
+        robot.geometry(), plant_params, model_params, frozen, fixed,  # the two models
+        kind, gains, nz, float(scenario.effective_torque_limit),  # the controller
+        run_settings(scenario, timing), disturbance_table(scenario), x0,  # this run
+        timing.step, timing.n_steps, timing.sampled, timing.ratio,  # the time grid
+        ref.q, ref.dq, ref.ddq,  # the reference on the half-step grid
+    )  # fmt: skip
 
 
 def stack_specs(specs: Sequence[LoopSpec]) -> LoopSpec:

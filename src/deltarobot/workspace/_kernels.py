@@ -9,63 +9,13 @@ import numpy as np
 
 from .. import _kinematics_kernels as K
 from .._jit import njit
+from .._kinematics_kernels import conditioning as _conditioning
 
 # status codes of the point kernels
 REACHABLE = 0
 OUT_OF_REACH = 1  #: some leg cannot close its loop
 JOINT_LIMIT = 2  #: an angle is outside [theta_min, theta_max]
 OTHER_MODE = 3  #: not the elbow-out / platform-below assembly mode
-
-
-@njit
-def _conditioning(jac):
-    """``(κ, σ_min)`` of a 3x3 matrix from the eigenvalues of ``JᵀJ`` (closed form).
-
-    σ_min is taken as ``|det J| / (σ_1 σ_2)``, which keeps its relative accuracy far
-    closer to a singularity than the smallest eigenvalue itself would.
-    """
-    m00 = jac[0, 0] * jac[0, 0] + jac[1, 0] * jac[1, 0] + jac[2, 0] * jac[2, 0]
-    m11 = jac[0, 1] * jac[0, 1] + jac[1, 1] * jac[1, 1] + jac[2, 1] * jac[2, 1]
-    m22 = jac[0, 2] * jac[0, 2] + jac[1, 2] * jac[1, 2] + jac[2, 2] * jac[2, 2]
-    m01 = jac[0, 0] * jac[0, 1] + jac[1, 0] * jac[1, 1] + jac[2, 0] * jac[2, 1]
-    m02 = jac[0, 0] * jac[0, 2] + jac[1, 0] * jac[1, 2] + jac[2, 0] * jac[2, 2]
-    m12 = jac[0, 1] * jac[0, 2] + jac[1, 1] * jac[1, 2] + jac[2, 1] * jac[2, 2]
-    det = (
-        jac[0, 0] * (jac[1, 1] * jac[2, 2] - jac[1, 2] * jac[2, 1])
-        - jac[0, 1] * (jac[1, 0] * jac[2, 2] - jac[1, 2] * jac[2, 0])
-        + jac[0, 2] * (jac[1, 0] * jac[2, 1] - jac[1, 1] * jac[2, 0])
-    )
-    q = (m00 + m11 + m22) / 3.0
-    off = m01 * m01 + m02 * m02 + m12 * m12
-    p2 = (m00 - q) ** 2 + (m11 - q) ** 2 + (m22 - q) ** 2 + 2.0 * off
-    if p2 <= 1e-30 * q * q:
-        if q <= 0.0:
-            return math.inf, 0.0
-        return 1.0, math.sqrt(q)  # isotropic
-    p = math.sqrt(p2 / 6.0)
-    b00 = (m00 - q) / p
-    b11 = (m11 - q) / p
-    b22 = (m22 - q) / p
-    b01 = m01 / p
-    b02 = m02 / p
-    b12 = m12 / p
-    r = 0.5 * (
-        b00 * (b11 * b22 - b12 * b12)
-        - b01 * (b01 * b22 - b12 * b02)
-        + b02 * (b01 * b12 - b11 * b02)
-    )
-    r = min(1.0, max(-1.0, r))
-    phi = math.acos(r) / 3.0
-    lam1 = q + 2.0 * p * math.cos(phi)
-    lam3 = q + 2.0 * p * math.cos(phi + 2.0 * math.pi / 3.0)
-    lam2 = 3.0 * q - lam1 - lam3
-    if lam2 < lam3:
-        lam2 = lam3
-    if det == 0.0 or lam1 <= 0.0 or lam2 <= 0.0:
-        return math.inf, 0.0
-    s1 = math.sqrt(lam1)
-    s_min = abs(det) / (s1 * math.sqrt(lam2))
-    return s1 / s_min, s_min
 
 
 @njit
