@@ -3,8 +3,9 @@ the base classes that turn a closed form on checked times into ``evaluate``."""
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
-from typing import Any, ClassVar, Protocol, runtime_checkable
+from typing import Any, Protocol, TypeVar, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -14,8 +15,9 @@ from ..units import INCH
 
 FloatArray = NDArray[np.float64]
 PVA = tuple[FloatArray, FloatArray, FloatArray]
-#: field -> ``check(value, "Class.field") -> value``
-Checks = dict[str, Callable[[Any, str], Any]]
+#: a field's check: ``check(value, "Class.field") -> value``
+Check = Callable[[Any, str], Any]
+_T = TypeVar("_T")
 
 #: centre of the thesis circle, (0, 0, -30 in) [m]
 THESIS_CENTER = (0.0, 0.0, -30.0 * INCH)
@@ -41,6 +43,11 @@ class Trajectory(Protocol):
 
 
 # --------------------------------------------------------------------------- field checks
+
+
+def checked(default: _T, check: Check) -> _T:
+    """A dataclass field with ``default`` whose value ``check`` vets when it is built."""
+    return dataclasses.field(default=default, metadata={"check": check})
 
 
 def nonzero(value: Any, name: str) -> float:
@@ -95,12 +102,11 @@ def stack(x: FloatArray, y: FloatArray, z: FloatArray) -> FloatArray:
 class Curve:
     """Base of the built-in trajectories (frozen dataclasses).
 
-    ``CHECKS`` maps each field to its check ``check(value, "Class.field") -> value``,
-    applied in order when the trajectory is built (the checked value is stored); a
-    subclass gives ``_pva(t)``, the closed form on checked times.
+    Each field declares its check ``check(value, "Class.field") -> value`` with
+    :func:`checked`; the checks run in field order when the trajectory is built (the
+    checked value is stored). A subclass gives ``_pva(t)``, the closed form on checked
+    times.
     """
-
-    CHECKS: ClassVar[Checks] = {}
 
     @property
     def duration(self) -> float | None:
@@ -108,9 +114,10 @@ class Curve:
         return None
 
     def __post_init__(self) -> None:
-        for field, check in self.CHECKS.items():
-            value = check(getattr(self, field), f"{type(self).__name__}.{field}")
-            object.__setattr__(self, field, value)
+        for field in dataclasses.fields(self):  # type: ignore[arg-type]
+            check = field.metadata["check"]
+            value = check(getattr(self, field.name), f"{type(self).__name__}.{field.name}")
+            object.__setattr__(self, field.name, value)
 
     def evaluate(self, t: ArrayLike) -> PVA:
         """Position [m], velocity [m/s] and acceleration [m/s²], each (N, 3), at ``t`` (N,) [s].

@@ -5,13 +5,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from enum import Enum
-from typing import Any, ClassVar
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from .._validate import positive, real
-from .base import PVA, THESIS_CENTER, Checks, Curve, FloatArray, vector3
+from .base import PVA, THESIS_CENTER, Curve, FloatArray, checked, vector3
 
 
 class MotionLaw(Enum):
@@ -117,23 +117,13 @@ class PickAndPlace(Curve):
         a MotionLaw, or ``ramp_fraction`` is outside (0, 0.5].
     """
 
-    cycle_time: float = 2.0
-    law: MotionLaw = MotionLaw.QUINTIC
-    height: float = 0.025
-    width: float = 0.305
-    center: tuple[float, float, float] = THESIS_CENTER
-    heading: float = 0.0
-    ramp_fraction: float = 0.5
-
-    CHECKS: ClassVar[Checks] = {
-        "cycle_time": positive,
-        "law": _law,
-        "height": positive,
-        "width": positive,
-        "center": vector3,
-        "heading": real,
-        "ramp_fraction": _ramp_fraction,
-    }
+    cycle_time: float = checked(2.0, positive)
+    law: MotionLaw = checked(MotionLaw.QUINTIC, _law)  # noqa: RUF009 (a dataclasses.field)
+    height: float = checked(0.025, positive)
+    width: float = checked(0.305, positive)
+    center: tuple[float, float, float] = checked(THESIS_CENTER, vector3)
+    heading: float = checked(0.0, real)
+    ramp_fraction: float = checked(0.5, _ramp_fraction)
 
     @property
     def period(self) -> float:

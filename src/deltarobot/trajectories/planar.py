@@ -5,14 +5,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from functools import partial
-from typing import ClassVar
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from .._validate import integer, positive
 from ..units import INCH
-from .base import PVA, THESIS_CENTER, Checks, FloatArray, Periodic, stack, vector3
+from .base import PVA, THESIS_CENTER, FloatArray, Periodic, checked, stack, vector3
 
 
 @dataclass(frozen=True)
@@ -37,11 +36,9 @@ class Circle(Periodic):
         is not three numbers.
     """
 
-    radius: float = 10.0 * INCH
-    center: tuple[float, float, float] = THESIS_CENTER
-    frequency: float = 0.5
-
-    CHECKS: ClassVar[Checks] = {"radius": positive, "center": vector3, "frequency": positive}
+    radius: float = checked(10.0 * INCH, positive)
+    center: tuple[float, float, float] = checked(THESIS_CENTER, vector3)
+    frequency: float = checked(0.5, positive)
 
     def _pva(self, tt: FloatArray) -> PVA:
         w = 2.0 * math.pi * self.frequency
@@ -80,11 +77,9 @@ class Figure8(Periodic):
         A parameter is not finite, ``amplitude`` or ``frequency`` is not > 0.
     """
 
-    amplitude: float = 10.0 * INCH
-    center: tuple[float, float, float] = THESIS_CENTER
-    frequency: float = 0.5
-
-    CHECKS: ClassVar[Checks] = {"amplitude": positive, "center": vector3, "frequency": positive}
+    amplitude: float = checked(10.0 * INCH, positive)
+    center: tuple[float, float, float] = checked(THESIS_CENTER, vector3)
+    frequency: float = checked(0.5, positive)
 
     def _pva(self, tt: FloatArray) -> PVA:
         w = 2.0 * math.pi * self.frequency
@@ -140,19 +135,11 @@ class Rose(Periodic):
         whole number.
     """
 
-    amplitude: float = 5.0 * INCH
-    petals_factor: int = 5
-    center: tuple[float, float, float] = THESIS_CENTER
-    frequency: float = 0.05
-    delta: float = 0.5
-
-    CHECKS: ClassVar[Checks] = {
-        "amplitude": positive,
-        "petals_factor": partial(integer, low=1),
-        "center": vector3,
-        "frequency": positive,
-        "delta": positive,
-    }
+    amplitude: float = checked(5.0 * INCH, positive)
+    petals_factor: int = checked(5, partial(integer, low=1))
+    center: tuple[float, float, float] = checked(THESIS_CENTER, vector3)
+    frequency: float = checked(0.05, positive)
+    delta: float = checked(0.5, positive)
 
     def radius(self, u: ArrayLike) -> PVA:
         """``A ρ(u)`` and its first two derivatives with respect to ``u`` [m]."""

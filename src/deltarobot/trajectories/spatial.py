@@ -4,13 +4,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import ClassVar
 
 import numpy as np
 
 from .._validate import positive, real
 from ..units import INCH
-from .base import PVA, THESIS_CENTER, Checks, Climbing, FloatArray, nonzero, stack, vector3
+from .base import PVA, THESIS_CENTER, Climbing, FloatArray, checked, nonzero, stack, vector3
 
 
 @dataclass(frozen=True)
@@ -51,19 +50,11 @@ class Spiral3D(Climbing):
         A parameter is not finite, or ``amplitude``, ``rate``, ``duration`` not > 0.
     """
 
-    amplitude: float = 10.0 * INCH
-    center: tuple[float, float, float] = (0.0, 0.0, -0.70)
-    rate: float = 0.5
-    climb: float = 2.5 * INCH
-    duration: float = 4.0 * math.pi
-
-    CHECKS: ClassVar[Checks] = {
-        "amplitude": positive,
-        "center": vector3,
-        "rate": positive,
-        "climb": real,
-        "duration": positive,
-    }
+    amplitude: float = checked(10.0 * INCH, positive)
+    center: tuple[float, float, float] = checked((0.0, 0.0, -0.70), vector3)
+    rate: float = checked(0.5, positive)
+    climb: float = checked(2.5 * INCH, real)
+    duration: float = checked(4.0 * math.pi, positive)
 
     def _pva(self, tt: FloatArray) -> PVA:
         w = self.rate
@@ -120,19 +111,11 @@ class Helix(Climbing):
         ``height`` is not > 0.
     """
 
-    radius: float = 0.15
-    pitch: float = 0.05
-    frequency: float = 0.5
-    center: tuple[float, float, float] = THESIS_CENTER
-    height: float = 0.2
-
-    CHECKS: ClassVar[Checks] = {
-        "radius": positive,
-        "pitch": nonzero,
-        "frequency": positive,
-        "center": vector3,
-        "height": positive,
-    }
+    radius: float = checked(0.15, positive)
+    pitch: float = checked(0.05, nonzero)
+    frequency: float = checked(0.5, positive)
+    center: tuple[float, float, float] = checked(THESIS_CENTER, vector3)
+    height: float = checked(0.2, positive)
 
     @property
     def duration(self) -> float:
