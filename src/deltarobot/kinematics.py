@@ -120,18 +120,8 @@ def inverse_kinematics(robot: DeltaRobot, p: ArrayLike) -> FloatArray:
 
 
 def forward_kinematics(robot: DeltaRobot, theta: ArrayLike) -> FloatArray:
-    """Platform centre for the joint angles ``theta``.
-
-    Parameters
-    ----------
-    robot : DeltaRobot
-    theta : array_like, shape (..., 3)
-        Joint angles [rad].
-
-    Returns
-    -------
-    p : ndarray, shape (..., 3)
-        Platform centre [m], the solution below the elbows.
+    """Platform centre [m], shape (..., 3), for the joint angles ``theta`` [rad], shape
+    (..., 3): the solution below the elbows (the inverse of :func:`inverse_kinematics`).
 
     Raises
     ------

@@ -29,16 +29,13 @@ def analyse_workspace(
     Parameters
     ----------
     robot : DeltaRobot
-    condition_max : float
-        Bound on ``κ(J)`` for the usable set [-], > 1.
-    min_radius, height : float
-        Cylinder criterion (module docs, :func:`largest_cylinder`) [m].
+    condition_max, min_radius, height, layers, angles, radial
+        The bound on ``κ(J)`` of the usable set, the cylinder criterion and the cylinder
+        search's sampling, as for :func:`largest_cylinder`.
     resolution : int
         Grid points per axis of the 3-D grid (volumes and statistics), >= 4.
     joint_samples : int
         Points per joint of the joint-space grid (bounds and the scatter), >= 2.
-    layers, angles, radial : int
-        Cylinder search sampling (:func:`largest_cylinder`).
     slice_resolution : int
         Points per axis of the two planar slices, >= 4.
 

@@ -16,20 +16,12 @@ BoolArray = NDArray[np.bool_]
 
 
 def condition_map(robot: DeltaRobot, points: ArrayLike) -> tuple[BoolArray, FloatArray]:
-    """Reachability and condition number of ``J`` at Cartesian points.
+    """Reachability and condition number of ``J`` at the platform centres ``points``
+    (..., 3) [m].
 
-    Parameters
-    ----------
-    robot : DeltaRobot
-    points : array_like, shape (..., 3)
-        Platform centres [m].
-
-    Returns
-    -------
-    reachable : ndarray of bool, shape (...,)
-        Elbow-out, within the joint limits, in the usual assembly mode (module docs).
-    condition : ndarray, shape (...,)
-        ``κ(J)`` [-], ``inf`` at a singularity, NaN where not reachable.
+    Returns ``(reachable, condition)``, each of shape (...,): ``reachable`` (bool) is
+    elbow-out, within the joint limits, in the usual assembly mode (module docs);
+    ``condition`` is ``κ(J)`` [-], ``inf`` at a singularity, NaN where not reachable.
 
     Raises
     ------
