@@ -192,69 +192,52 @@ def sample(base: Scenario, specs: Sequence[VarySpec], study_seed: int, index: in
     seed = run_seed(study_seed, index)
     check_specs(base, specs)
     values: dict[str, float] = {}
-    mismatch = base.mismatch
-    disturbance = base.disturbance
-    sensor = base.sensor
-    friction = base.friction
-    initial_error = None
-    phase_offset = None
+    # the fields of ``base`` that this run changes
+    changes: dict[str, Any] = {"name": f"{base.name}-run{index}"}
+
+    def current(field: str) -> Any:
+        return changes.get(field, getattr(base, field))
+
     for spec in specs:
         rng = _stream(int(study_seed), int(index), KEYS[spec.key].key_id)
         key = spec.key
-        if key in ("mass_scale", "inertia_scale", "damping_scale"):
+        if key in ("mass_scale", "inertia_scale", "damping_scale", "payload"):
+            mismatch = current("mismatch")
             v = float(_draw(spec, getattr(mismatch, key), rng, None))
-            mismatch = dataclasses.replace(mismatch, **{key: v})
-            values[key] = v
-        elif key == "payload":
-            v = float(_draw(spec, mismatch.payload, rng, None))
-            mismatch = dataclasses.replace(mismatch, payload=v)
+            changes["mismatch"] = dataclasses.replace(mismatch, **{key: v})
             values[key] = v
         elif key == "disturbance_scale":
             nominal = base.disturbance.scale if base.disturbance is not None else 0.0
             v = float(_draw(spec, nominal, rng, None))
-            disturbance = ThesisDisturbance(v)
+            changes["disturbance"] = ThesisDisturbance(v)
             values[key] = v
         elif key == "disturbance_phase":
             k = n_disturbance_terms(base)
-            phase_offset = np.asarray(_draw(spec, 0.0, rng, 3 * k), dtype=float).reshape(3, k)
+            phase = np.asarray(_draw(spec, 0.0, rng, 3 * k), dtype=float).reshape(3, k)
             for j in range(3):
                 for i in range(k):
-                    values[f"disturbance_phase_j{j + 1}_f{i + 1}"] = float(phase_offset[j, i])
+                    values[f"disturbance_phase_j{j + 1}_f{i + 1}"] = float(phase[j, i])
+            changes["disturbance_phase"] = tuple(tuple(float(v) for v in row) for row in phase)
         elif key == "initial_error":
-            initial_error = np.asarray(_draw(spec, 0.0, rng, 3), dtype=float)
+            offset = np.asarray(_draw(spec, 0.0, rng, 3), dtype=float)
             for j in range(3):
-                values[f"initial_error_{j + 1}"] = float(initial_error[j])
+                values[f"initial_error_{j + 1}"] = float(offset[j])
+            changes["initial_error"] = tuple(
+                e + float(o) for e, o in zip(base.initial_error, offset, strict=True)
+            )
         elif key == "coulomb_friction":
             base_friction = base.friction or Friction()
             v = float(_draw(spec, base_friction.coulomb, rng, None))
-            friction = dataclasses.replace(base_friction, coulomb=v)
+            changes["friction"] = dataclasses.replace(base_friction, coulomb=v)
             values[key] = v
         else:  # noise_q, noise_dq
+            sensor = current("sensor")
             v = float(_draw(spec, getattr(sensor, key), rng, None))
-            sensor = dataclasses.replace(sensor, **{key: v})  # type: ignore[arg-type]
+            changes["sensor"] = dataclasses.replace(sensor, **{key: v})
             values[key] = v
     if needs_sensor_seed(base, specs):
         sensor_seed = int(_stream(int(study_seed), int(index), _SENSOR_STREAM).integers(2**31))
-        sensor = dataclasses.replace(sensor, seed=sensor_seed)
+        changes["sensor"] = dataclasses.replace(current("sensor"), seed=sensor_seed)
         values["sensor_seed"] = sensor_seed
-    error = base.initial_error
-    if initial_error is not None:
-        error = (
-            error[0] + float(initial_error[0]),
-            error[1] + float(initial_error[1]),
-            error[2] + float(initial_error[2]),
-        )
-    phase = base.disturbance_phase
-    if phase_offset is not None:
-        phase = tuple(tuple(float(v) for v in row) for row in phase_offset)
-    scenario = dataclasses.replace(
-        base,
-        name=f"{base.name}-run{index}",
-        mismatch=mismatch,
-        disturbance=disturbance,
-        sensor=sensor,
-        friction=friction,
-        initial_error=error,
-        disturbance_phase=phase,
-    )
+    scenario = dataclasses.replace(base, **changes)
     return Sample(index, seed, values, scenario)
