@@ -55,6 +55,17 @@ DEFAULT_KEYS = {
     "ComputedTorque": ("kp", "kd"),
 }
 
+#: the fixed settings of each method's search (the budget sets the rest)
+_SEARCH_SETTINGS: dict[str, dict[str, Any]] = {
+    "nelder-mead": {"xatol": 1e-3, "fatol": 1e-6},
+    "differential-evolution": {
+        "polish": False,
+        "vectorized": True,
+        "updating": "deferred",
+        "tol": 0.0,
+    },
+}
+
 EVAL_COLUMNS = ["cost", "rms_joint_error_rad", "chattering_Nm_per_s", "peak_torque_Nm", "diverged"]
 
 
@@ -334,8 +345,7 @@ def _minimise(
             options={
                 "maxfev": budget - 1,
                 "initial_simplex": simplex,
-                "xatol": 1e-3,
-                "fatol": 1e-6,
+                **_SEARCH_SETTINGS[method],
             },
         )
     else:
@@ -348,10 +358,7 @@ def _minimise(
             maxiter=maxiter,
             seed=seed,
             x0=u0,
-            polish=False,
-            vectorized=True,
-            updating="deferred",
-            tol=0.0,
+            **_SEARCH_SETTINGS[method],
         )
 
 
