@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from .._validate import integer
 from ..robot import DeltaRobot
 from .cylinder import DEFAULT_CONDITION_MAX, _analyse_cylinder, check_criterion
-from .points import _evaluate, sample_joint_space
+from .points import FloatArray, _evaluate, sample_joint_space
 from .results import Workspace
 
 
@@ -61,42 +63,12 @@ def analyse_workspace(
     hi = samples_p.max(axis=0)
     pad = 0.02 * (hi - lo).max()
     lo, hi = lo - pad, hi + pad
-    edges = [np.linspace(lo[k], hi[k], resolution + 1) for k in range(3)]
-    x, y, z = (0.5 * (e[1:] + e[:-1]) for e in edges)
-    grid = np.stack(np.meshgrid(x, y, z, indexing="ij"), axis=-1)
-    reach, cond, _, _ = _evaluate(robot, grid.reshape(-1, 3))
-    shape = grid.shape[:-1]
-
-    half = max(abs(lo[0]), abs(hi[0]), abs(lo[1]), abs(hi[1]))
-    xy_x = np.linspace(-half, half, slice_resolution)
-    xy_y = xy_x.copy()
-    gx, gy = np.meshgrid(xy_x, xy_y, indexing="ij")
-    xy_pts = np.stack([gx, gy, np.full_like(gx, cylinder.z_centre)], axis=-1)
-    xy_cond = _evaluate(robot, xy_pts.reshape(-1, 3))[1].reshape(gx.shape)
-    xz_x = xy_x.copy()
-    xz_z = np.linspace(lo[2], hi[2], slice_resolution)
-    gx, gz = np.meshgrid(xz_x, xz_z, indexing="ij")
-    xz_pts = np.stack([gx, np.zeros_like(gx), gz], axis=-1)
-    xz_cond = _evaluate(robot, xz_pts.reshape(-1, 3))[1].reshape(gx.shape)
-
     return Workspace(
         robot=robot,
         condition_max=float(condition_max),
-        x=x,
-        y=y,
-        z=z,
-        reachable=reach.reshape(shape),
-        condition=cond.reshape(shape),
         layer_z=layer_z,
         layer_radius=rho,
         cylinder=cylinder,
-        xy_z=cylinder.z_centre,
-        xy_x=xy_x,
-        xy_y=xy_y,
-        xy_condition=xy_cond,
-        xz_x=xz_x,
-        xz_z=xz_z,
-        xz_condition=xz_cond,
         samples_p=samples_p,
         samples_condition=samples_cond,
         sampling={
@@ -107,4 +79,44 @@ def analyse_workspace(
             "radial": int(radial),
             "slice_resolution": int(slice_resolution),
         },
+        **_grid(robot, lo, hi, resolution),
+        **_slices(robot, lo, hi, cylinder.z_centre, slice_resolution),
     )
+
+
+def _grid(robot: DeltaRobot, lo: FloatArray, hi: FloatArray, n: int) -> dict[str, Any]:
+    """The 3-D grid fields of :class:`Workspace`: ``n`` cells per axis over ``[lo, hi]``."""
+    edges = [np.linspace(lo[k], hi[k], n + 1) for k in range(3)]
+    x, y, z = (0.5 * (e[1:] + e[:-1]) for e in edges)
+    grid = np.stack(np.meshgrid(x, y, z, indexing="ij"), axis=-1)
+    reach, cond, _, _ = _evaluate(robot, grid.reshape(-1, 3))
+    shape = grid.shape[:-1]
+    reachable, condition = reach.reshape(shape), cond.reshape(shape)
+    return {"x": x, "y": y, "z": z, "reachable": reachable, "condition": condition}
+
+
+def _slices(
+    robot: DeltaRobot, lo: FloatArray, hi: FloatArray, z_mid: float, n: int
+) -> dict[str, Any]:
+    """The slice fields of :class:`Workspace`: ``n`` points per axis, horizontal at
+    ``z_mid`` and vertical at ``y = 0``."""
+    half = max(abs(lo[0]), abs(hi[0]), abs(lo[1]), abs(hi[1]))
+    xy_x = np.linspace(-half, half, n)
+    xy_y = xy_x.copy()
+    gx, gy = np.meshgrid(xy_x, xy_y, indexing="ij")
+    xy_pts = np.stack([gx, gy, np.full_like(gx, z_mid)], axis=-1)
+    xy_cond = _evaluate(robot, xy_pts.reshape(-1, 3))[1].reshape(gx.shape)
+    xz_x = xy_x.copy()
+    xz_z = np.linspace(lo[2], hi[2], n)
+    gx, gz = np.meshgrid(xz_x, xz_z, indexing="ij")
+    xz_pts = np.stack([gx, np.zeros_like(gx), gz], axis=-1)
+    xz_cond = _evaluate(robot, xz_pts.reshape(-1, 3))[1].reshape(gx.shape)
+    return {
+        "xy_z": z_mid,
+        "xy_x": xy_x,
+        "xy_y": xy_y,
+        "xy_condition": xy_cond,
+        "xz_x": xz_x,
+        "xz_z": xz_z,
+        "xz_condition": xz_cond,
+    }
