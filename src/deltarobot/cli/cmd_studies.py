@@ -101,6 +101,18 @@ def _gain_study(args: argparse.Namespace, tag: str, fn: Any, report: str, **kwar
     return out
 
 
+def _samples_option(p: argparse.ArgumentParser, default: int, per: str) -> None:
+    """``--samples N``: Monte Carlo samples per point or evaluation of a gain study."""
+    p.add_argument("--samples", type=positive_int, default=default, help=f"samples per {per}")
+
+
+def _family_options(p: argparse.ArgumentParser, *, samples: int, per: str) -> None:
+    """The options ``sweep`` and ``tune`` share (read by :func:`_family`)."""
+    p.add_argument("--controller", choices=control.NAMES, help="controller family (named gains)")
+    _samples_option(p, samples, per)
+    p.add_argument("--weights", metavar="W", help="cost weights, e.g. rms=1,chattering=0.05")
+
+
 def _family(args: argparse.Namespace) -> dict[str, Any]:
     """The options ``sweep`` and ``tune`` share: --controller, --samples, --weights."""
     from ..studies.cost import parse_weights
@@ -263,7 +275,7 @@ def register(sub: Any) -> None:
 
     p = add_command(sub, "sweep", _sweep)
     _common(p)
-    p.add_argument("--controller", choices=control.NAMES, help="controller family (named gains)")
+    _family_options(p, samples=1, per="point")
     add_list_option(
         p,
         "--grid",
@@ -272,12 +284,10 @@ def register(sub: Any) -> None:
         help="a gain axis: KEY=A:B:N (linear), KEY=A:B:N:log or KEY=a,b,c; "
         "keys are gain names or epsilon (switching parameter) and lambda",
     )
-    p.add_argument("--samples", type=positive_int, default=1, help="samples per point")
-    p.add_argument("--weights", metavar="W", help="cost weights, e.g. rms=1,chattering=0.05")
 
     p = add_command(sub, "tune", _tune)
     _common(p, resume=False)
-    p.add_argument("--controller", choices=control.NAMES, help="controller family (named gains)")
+    _family_options(p, samples=4, per="evaluation")
     p.add_argument("--gains", metavar="K1,K2", help="gains to tune (default per family)")
     add_list_option(
         p,
@@ -285,7 +295,6 @@ def register(sub: Any) -> None:
         "KEY=A:B",
         help="search range of a gain (default a factor 10 around the start)",
     )
-    p.add_argument("--samples", type=positive_int, default=4, help="samples per evaluation")
     p.add_argument("--budget", type=positive_int, default=40, help="cost evaluations (default 40)")
     p.add_argument(
         "--method",
@@ -293,15 +302,14 @@ def register(sub: Any) -> None:
         default="nelder-mead",
         help="optimiser (default nelder-mead)",
     )
-    p.add_argument("--weights", metavar="W", help="cost weights, e.g. rms=1,chattering=0.05")
 
     p = add_command(sub, "pareto", _pareto)
     _common(p)
     p.add_argument("--controllers", default="anftsmc,csmc", help="families (default anftsmc,csmc)")
+    _samples_option(p, 4, "point")
     add_list_option(
         p,
         "--grid",
         "FAMILY.KEY=SPEC",
         help="a family's gain axis, e.g. csmc.k_s=0.5:8:5:log (default grids per family)",
     )
-    p.add_argument("--samples", type=positive_int, default=4, help="samples per point")
