@@ -139,20 +139,15 @@ def dominance(
 
 @dataclass(frozen=True)
 class ParetoResult:
-    """Sweeps per family, their fronts and the dominance ranges.
+    """Sweeps per family, their fronts and the dominance ranges."""
 
-    Attributes
-    ----------
-    out : Path
-    sweeps : dict of SweepResult, by family
-    fronts : dict of list of dict
-        Each family's front points (gains, RMS, chattering), by increasing RMS.
-    dominance : list of Dominance
-    """
-
+    #: the study folder
     out: Path
+    #: the sweep of each family
     sweeps: dict[str, SweepResult]
+    #: each family's front points (gains, RMS, chattering), by increasing RMS
     fronts: dict[str, list[dict[str, Any]]]
+    #: the ranges of RMS where one family dominates (:func:`dominance`)
     dominance: list[Dominance]
 
 
