@@ -108,3 +108,19 @@ def test_singularity_threshold(robot):
 def test_bad_trajectory_type(robot):
     with pytest.raises(TypeError, match="evaluate"):
         R.joint_reference(robot, object(), np.zeros(3))
+
+
+@pytest.mark.parametrize("name", ["circle", "figure8", "pick-and-place", "helix"])
+def test_leg_by_leg_rates_equal_the_jacobian_solves(name):
+    """The compiled reference's leg-by-leg closed forms against the 3x3 systems
+    ``J q̇ = ṗ`` and ``J q̈ = p̈ - J̇ q̇`` solved by LAPACK."""
+    robot = dr.presets.thesis()
+    traj = dr.trajectories.get(name)
+    t = np.linspace(0.0, 2.0, 401)
+    ref = dr.joint_reference(robot, traj, t)
+    _, jac, _ = dr.kinematic_state(robot, ref.q)
+    dq = np.linalg.solve(jac, ref.v[..., None])[..., 0]
+    _, _, jdot = dr.kinematic_state(robot, ref.q, dq)
+    ddq = np.linalg.solve(jac, (ref.a - np.einsum("nij,nj->ni", jdot, dq))[..., None])[..., 0]
+    np.testing.assert_allclose(ref.dq, dq, rtol=1e-11, atol=1e-12)
+    np.testing.assert_allclose(ref.ddq, ddq, rtol=1e-10, atol=1e-10)

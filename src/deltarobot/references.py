@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from . import _kinematics_kernels as K
+from . import _reference_kernels as K
 from .errors import SingularityError, UnreachableError
 from .kinematics import singularity_measures
 from .robot import DeltaRobot
