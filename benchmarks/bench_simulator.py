@@ -3,6 +3,8 @@
 Prints (does not assert):
 
 * the compiled loop, continuous and sampled control (best of 5, CPU time);
+* ``simulate()`` end to end (the pre-run reference and checks, the loop, the result)
+  beside the loop alone, both wall time on the same warm process;
 * the generic path with a controller written in plain Python;
 * the closed loop on the MuJoCo plant at 0.25 ms and 1 ms physics steps;
 * python-control's ``nlsys`` + ``input_output_response`` of the same closed loop
@@ -27,22 +29,34 @@ import numpy as np
 
 import deltarobot as dr
 from deltarobot.scenarios import ControlMode
-from deltarobot.sim import simulator as S
+from deltarobot.sim import _compiled as C
+from deltarobot.sim.records import new_outputs
+from deltarobot.sim.spec import build_spec, half_step_reference
 
 
-def best(fn, repeat: int = 5) -> float:
+def best(fn, repeat: int = 5, clock=time.process_time) -> float:
     times = []
     for _ in range(repeat):
-        t0 = time.process_time()
+        t0 = clock()
         fn()
-        times.append(time.process_time() - t0)
+        times.append(clock() - t0)
     return min(times)
 
 
-def compiled(sc: dr.Scenario) -> float:
-    inputs = S.loop_inputs(sc)
-    S._run_compiled(sc, inputs)
-    return best(lambda: S._run_compiled(sc, inputs)) / sc.duration * 1e3
+def compiled(sc: dr.Scenario, clock=time.process_time) -> float:
+    """The compiled loop alone [ms per simulated second]."""
+    spec = build_spec(sc)
+    out = new_outputs(spec.n_steps, spec.nz)
+    C.run_one(spec, out)
+    return best(lambda: C.run_one(spec, out), clock=clock) / sc.duration * 1e3
+
+
+def end_to_end(sc: dr.Scenario) -> tuple[float, float]:
+    """``simulate()`` and its loop alone, wall time [ms per simulated second]."""
+    dr.simulate(sc)
+    loop = compiled(sc, clock=time.perf_counter)
+    total = best(lambda: dr.simulate(sc), repeat=9, clock=time.perf_counter)
+    return total / sc.duration * 1e3, loop
 
 
 class PythonANFTSMC:
@@ -70,8 +84,8 @@ def python_control(sc: dr.Scenario, duration: float) -> float | None:
     from deltarobot.control import ReferenceSample
 
     sc = dataclasses.replace(sc, duration=duration)
-    inputs = S.loop_inputs(sc)
-    ref = inputs.reference
+    ref = half_step_reference(sc)
+    x0 = build_spec(sc, ref).x0
     plant = dr.RigidModel(sc.robot)
     model = dr.LumpedModel(sc.robot)
     ctrl = sc.controller
@@ -89,14 +103,14 @@ def python_control(sc: dr.Scenario, duration: float) -> float | None:
         ddq = plant.forward_dynamics(q, dq, tau + tau_d)
         return np.concatenate([dq, ddq, zdot])
 
-    sys_ = ct.nlsys(updfcn, None, states=len(inputs.x0), inputs=0, outputs=len(inputs.x0))
+    sys_ = ct.nlsys(updfcn, None, states=len(x0), inputs=0, outputs=len(x0))
     t = np.arange(sc.n_steps + 1) * sc.dt
     t0 = time.process_time()
     ct.input_output_response(
         sys_,
         t,
         0,
-        inputs.x0,
+        x0,
         solve_ivp_method="RK45",
         solve_ivp_kwargs={"rtol": 1e-6, "atol": 1e-9},
     )
@@ -149,6 +163,11 @@ def main() -> None:
     base = rows[0][1]
     for name, ms in rows:
         print(f"  {name:55s} {ms:10.2f} ms   ({ms / base:8.1f} x compiled)")
+    total, loop = end_to_end(sc)
+    print(
+        f"  simulate() end to end {total:6.2f} ms per simulated second, its loop alone "
+        f"{loop:6.2f} ms (wall time): {total / loop:.2f} x the loop"
+    )
     with tempfile.TemporaryDirectory() as cache:
         cold = first_run(cache)
         warm = first_run(cache)

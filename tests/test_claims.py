@@ -78,3 +78,19 @@ def test_mujoco_plant_measurement_chain():
     assert np.abs(a.q - run(noise_q=2e-4, seed=4).q).max() > 0
     assert max(run(delay=5e-3).metrics.rms_joint_error_rad) > 2 * clean
     assert max(run(counts_per_rev=2**10).metrics.rms_joint_error_rad) > 2 * clean
+
+
+def test_mujoco_plant_samples_a_sampled_controller_at_its_period():
+    """On MuJoCo (0.25 ms physics) a controller sampled at 1 kHz holds its torque over
+    four physics steps and tracks as the rigid plant does; the unused simulation.dt is
+    reported, not silently rewritten."""
+    pytest.importorskip("mujoco")
+    digital = dataclasses.replace(dr.load_scenario("thesis-circle-digital"), duration=2.5)
+    res = dr.simulate(dataclasses.replace(digital, plant=PlantKind.MUJOCO))
+    assert res.info["dt_s"] == 2.5e-4 and res.info["control_period_s"] == pytest.approx(1e-3)
+    held = res.tau[: 4 * (len(res.tau) // 4)].reshape(-1, 4, 3)
+    np.testing.assert_array_equal(held, np.repeat(held[:, :1], 4, axis=1))
+    assert np.abs(np.diff(held[:, 0], axis=0)).max() > 0  # and it changes every period
+    assert any("simulation.dt" in note for note in res.info["notes"])
+    rigid = max(dr.simulate(digital).metrics.rms_joint_error_rad)
+    assert max(res.metrics.rms_joint_error_rad) == pytest.approx(rigid, rel=0.1)
