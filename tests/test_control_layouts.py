@@ -19,11 +19,11 @@ MARKED = re.compile(r"<!-- layout: ([\w.]+) [^\n]*-->\n(.*?)<!-- end layout -->"
 
 RUN = Layout(  # the shape of the compiled loop's run settings: scalars, then a block
     "run settings",
-    [
-        ("payload_mass", "kg", "payload mass"),
-        ("seed", "", "noise seed"),
-        block("friction", F.N_FRICTION_PARAMS, "", "plant friction, layout FRICTION"),
-    ],
+    f"""
+    payload_mass                    | kg | payload mass
+    seed                            | –  | noise seed
+    friction[{F.N_FRICTION_PARAMS}] | –  | plant friction, layout FRICTION
+    """,
 )
 
 
@@ -33,6 +33,30 @@ def test_offsets_follow_the_declared_order_and_sizes():
     assert RUN.slice("friction") == slice(2, 2 + F.N_FRICTION_PARAMS)
     assert RUN.names == ("payload_mass", "seed", "friction")
     assert isinstance(RUN.entries[0], Entry) and RUN.entries[2].size == F.N_FRICTION_PARAMS
+
+
+def test_table_text_equals_the_entry_list():
+    listed = Layout(
+        "run settings",
+        [
+            ("payload_mass", "kg", "payload mass"),
+            ("seed", "", "noise seed"),
+            block("friction", F.N_FRICTION_PARAMS, "", "plant friction, layout FRICTION"),
+        ],
+    )
+    assert listed.entries == RUN.entries
+    # a meaning may hold "|"; "-" is no unit as "–" is
+    (e,) = Layout("x", "a[2] | - | one | two").entries
+    assert (e.name, e.unit, e.meaning, e.size) == ("a", "", "one | two", 2)
+
+
+def test_table_text_errors_name_the_line():
+    with pytest.raises(ValueError, match=r"x: 'a \| kg' should have 3 cells split by \|"):
+        Layout("x", "a | kg")
+    with pytest.raises(ValueError, match=r"x: 'a\[n\]' is not a name or name\[size\]"):
+        Layout("x", "a[n] | kg | mass")
+    with pytest.raises(ValueError, match=r"entry 'a' must have size >= 1"):
+        Layout("x", "a[0] | kg | mass")
 
 
 def test_vector_fill_and_unpack_round_trip():

@@ -1,7 +1,15 @@
 """Named layouts of the float64 parameter vectors that the compiled kernels read.
 
-A :class:`Layout` is declared once, as an ordered list of entries (name, unit, meaning,
-and a size for a block of several values). From that one declaration come
+A :class:`Layout` is declared once, as a small table that reads like the docs table, one
+entry a line, ``name | unit | meaning`` (``–`` for no unit, ``name[n]`` for a block of
+``n`` consecutive values)::
+
+    PD = Layout("PD gains", '''
+        kp[3] | N m/rad   | proportional
+        kd[3] | N m s/rad | derivative
+    ''')
+
+(or as a list of :class:`Entry`). From that one declaration come
 
 * the index constants the kernels use: ``NF_ALPHA, NF_BETA = NFTSM.indices("alpha",
   "beta")`` gives plain ``int`` module globals, which numba freezes into the compiled
@@ -18,12 +26,15 @@ whose source the numba cache key hashes, so that an edited layout recompiles its
 
 from __future__ import annotations
 
+import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+
+from ._validate import table_rows
 
 FloatArray = NDArray[np.float64]
 
@@ -46,6 +57,28 @@ def block(name: str, size: int, unit: str, meaning: str) -> Entry:
     return Entry(name, unit, meaning, size)
 
 
+_NAME = re.compile(r"(\w+)(?:\[(\d+)\])?")
+
+
+def parse_entries(title: str, text: str) -> tuple[Entry, ...]:
+    """The entries of a table text: one a line, ``name | unit | meaning``.
+
+    ``name[n]`` is a block of ``n`` values; a unit ``–`` (or ``-``, or nothing) is none.
+
+    Raises
+    ------
+    ValueError
+        A line without three cells, or a name that is not ``word`` or ``word[n]``.
+    """
+    entries = []
+    for name, unit, meaning in table_rows(text, 3, title):
+        m = _NAME.fullmatch(name)
+        if m is None:
+            raise ValueError(f"{title}: {name!r} is not a name or name[size]")
+        entries.append(Entry(m[1], unit, meaning, int(m[2]) if m[2] else 1))
+    return tuple(entries)
+
+
 class Layout:
     """An ordered, named layout of a float64 vector.
 
@@ -53,18 +86,21 @@ class Layout:
     ----------
     title : str
         What the vector is (used in messages).
-    entries : sequence of Entry or (name, unit, meaning) tuples
-        In vector order; names unique.
+    entries : str, or sequence of Entry or (name, unit, meaning) tuples
+        In vector order; names unique. A string is a table text (see
+        :func:`parse_entries`).
 
     Raises
     ------
     ValueError
-        A duplicate name or a block size below 1.
+        A duplicate name, a block size below 1 or a malformed table line.
 
     Examples
     --------
-    >>> PD = Layout("PD gains", [block("kp", 3, "N m/rad", "proportional"),
-    ...                          block("kd", 3, "N m s/rad", "derivative")])
+    >>> PD = Layout("PD gains", '''
+    ...     kp[3] | N m/rad   | proportional
+    ...     kd[3] | N m s/rad | derivative
+    ... ''')
     >>> PD_KP, PD_KD = PD.indices("kp", "kd")
     >>> (PD_KP, PD_KD, PD.size)
     (0, 3, 6)
@@ -72,9 +108,12 @@ class Layout:
     [100.0, 100.0, 100.0, 6.0, 6.0, 7.0]
     """
 
-    def __init__(self, title: str, entries: Iterable[Entry | tuple[str, str, str]]) -> None:
+    def __init__(self, title: str, entries: str | Iterable[Entry | tuple[str, str, str]]) -> None:
         self.title = title
-        items = tuple(e if isinstance(e, Entry) else Entry(*e) for e in entries)
+        if isinstance(entries, str):
+            items = parse_entries(title, entries)
+        else:
+            items = tuple(e if isinstance(e, Entry) else Entry(*e) for e in entries)
         offsets: dict[str, int] = {}
         at = 0
         for e in items:

@@ -5,12 +5,17 @@ Each returns the checked value as a plain Python ``float`` or ``int`` and raises
 with a message that names the quantity, what is allowed and what was given, e.g.
 ``"Friction.viscous must be a finite number >= 0 N m s/rad, got -1"``. Booleans and
 strings are never numbers here (``True`` is not 1 N m, ``"3"`` is not 3 s).
+
+:func:`check_fields` checks the fields of a record from a small declaration table
+(``field | rule | unit``), the way the records' ``__post_init__`` methods use it.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 import numbers
+import re
 from typing import Any
 
 
@@ -101,3 +106,100 @@ def integer(
         bound = _bound_text(low, high, False, False)
         raise error(f"{name} must be an integer{bound}, got {value!r}")
     return n
+
+
+def table_rows(text: str, columns: int, title: str) -> list[tuple[str, ...]]:
+    """The rows of a declaration table: one a non-blank line, ``columns`` cells split at ``|``.
+
+    Cells are stripped; a cell ``–`` or ``-`` is empty. The last cell may hold ``|``.
+
+    Raises
+    ------
+    ValueError
+        A line with fewer cells (the message names ``title`` and the line).
+    """
+    rows = []
+    for line in text.strip().splitlines():
+        if not line.strip():
+            continue
+        cells = tuple(c.strip() for c in line.split("|", columns - 1))
+        if len(cells) != columns:
+            raise ValueError(f"{title}: {line.strip()!r} should have {columns} cells split by |")
+        rows.append(tuple("" if c in ("–", "-") else c for c in cells))
+    return rows
+
+
+_NUMBER = r"([-+]?(?:\d+\.?\d*|\.\d+)(?:e[-+]?\d+)?)"
+_RULE = re.compile(
+    rf"(?P<kind>real|integer)?\s*"
+    rf"(?:(?P<op>>=|>|<=|<)\s*{_NUMBER}"
+    rf"|in\s*(?P<open>[\[(])\s*{_NUMBER}\s*,\s*{_NUMBER}\s*(?P<close>[\])]))?"
+    rf"(?P<none>\s+or None)?"
+)
+
+
+@functools.cache
+def _field_rules(table: str) -> tuple[tuple[str, bool, bool, dict[str, Any]], ...]:
+    """``(field, integer?, None allowed?, bounds and unit)`` of each line of ``table``."""
+    rules = []
+    for name, rule, unit in table_rows(table, 3, "field checks"):
+        m = _RULE.fullmatch(rule)
+        if m is None or not rule:
+            raise ValueError(f"field checks: {name}: cannot read the rule {rule!r}")
+        is_int = m["kind"] == "integer"
+        if is_int and unit:
+            raise ValueError(f"field checks: {name}: an integer takes no unit")
+        kw: dict[str, Any] = {} if is_int else {"unit": unit}
+        op, x = m["op"], m[3]
+        if op is not None:
+            bound = int(x) if is_int else float(x)
+            kw["low" if op[0] == ">" else "high"] = bound
+            if not is_int and op in (">", "<"):
+                kw["low_open" if op == ">" else "high_open"] = True
+            elif is_int and op in (">", "<"):
+                raise ValueError(f"field checks: {name}: write integer bounds with >= or <=")
+        elif m["open"] is not None:
+            if is_int:
+                raise ValueError(f"field checks: {name}: write integer bounds with >= or <=")
+            kw.update(low=float(m[5]), high=float(m[6]))
+            kw.update(low_open=m["open"] == "(", high_open=m["close"] == ")")
+        rules.append((name, is_int, m["none"] is not None, kw))
+    return tuple(rules)
+
+
+def check_fields(
+    obj: Any,
+    table: str,
+    *,
+    label: str = "{owner}.{field}",
+    error: type[Exception] = ValueError,
+    store: bool = True,
+) -> None:
+    """Check the fields of ``obj`` (a frozen dataclass) that ``table`` declares.
+
+    ``table`` has one line a field, ``field | rule | unit`` (``–`` for no unit); a rule
+    is ``real`` (any finite number), a bound ``> 0``, ``>= 0``, ``< 1``, ``<= 1``, a
+    range ``in [0, 1)`` (brackets closed, parentheses open), each optionally after
+    ``integer`` (bounds then with ``>=`` / ``<=``), and ``or None`` admits ``None``.
+    Each field is checked by :func:`real` or :func:`integer` under the name ``label``
+    (``{owner}`` the class name, ``{field}`` the field) and, with ``store``, written back
+    as the plain ``float`` / ``int`` they return.
+
+    Raises
+    ------
+    error
+        The first field outside its rule, with the message of :func:`real` /
+        :func:`integer` (``"Friction.viscous must be a finite number >= 0 N m s/rad,
+        got -1"``).
+    ValueError
+        A table line that cannot be read.
+    """
+    owner = type(obj).__name__
+    for name, is_int, optional, kw in _field_rules(table):
+        value = getattr(obj, name)
+        if optional and value is None:
+            continue
+        what = label.format(owner=owner, field=name)
+        checked = (integer if is_int else real)(value, what, error=error, **kw)
+        if store:
+            object.__setattr__(obj, name, checked)

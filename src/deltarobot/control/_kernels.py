@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 
 from .._jit import njit_kernel
-from .._layout import Layout, block
+from .._layout import Layout
 
 # controller kinds
 KIND_PD_GRAVITY = 0
@@ -46,10 +46,10 @@ SW_ARCTAN = 3
 #: ``KIND_PD_GRAVITY``, ``KIND_COMPUTED_TORQUE``
 PD = Layout(
     "PD gains",
-    [
-        block("kp", 3, "N m/rad or 1/s²", "Kp per joint (PD with gravity; computed torque)"),
-        block("kd", 3, "N m s/rad or 1/s", "Kd per joint (PD with gravity; computed torque)"),
-    ],
+    """
+    kp[3] | N m/rad or 1/s²  | Kp per joint (PD with gravity; computed torque)
+    kd[3] | N m s/rad or 1/s | Kd per joint (PD with gravity; computed torque)
+    """,
 )
 PD_KP, PD_KD = PD.indices("kp", "kd")
 PD_N = PD.size
@@ -57,13 +57,13 @@ PD_N = PD.size
 #: ``KIND_CSMC``
 CSMC = Layout(
     "CSMC gains",
-    [
-        block("lam", 3, "1/s", "Λ, surface slopes, s = ė + Λ e"),
-        block("k_pd", 3, "N m s/rad", "K_pd, linear gain on s"),
-        block("k_s", 3, "N m", "K_s, switching gain"),
-        ("sw", "", "switching code φ (`SW_*`)"),
-        ("sw_param", "", "φ's parameter (Φ, ε or c)"),
-    ],
+    """
+    lam[3]   | 1/s       | Λ, surface slopes, s = ė + Λ e
+    k_pd[3]  | N m s/rad | K_pd, linear gain on s
+    k_s[3]   | N m       | K_s, switching gain
+    sw       | –         | switching code φ (`SW_*`)
+    sw_param | –         | φ's parameter (Φ, ε or c)
+    """,
 )
 CS_LAM, CS_KPD, CS_KS, CS_SW, CS_SWP = CSMC.indices("lam", "k_pd", "k_s", "sw", "sw_param")
 CS_N = CSMC.size
@@ -72,21 +72,21 @@ CS_N = CSMC.size
 #: bounds b_i (RNFTSMC) or the adaptation rates λ_i (ANFTSMC)
 NFTSM = Layout(
     "NFTSMC gains",
-    [
-        ("alpha", "", "α, exponent on e1, α > β"),
-        ("beta", "", "β, exponent on e2, 1 < β < 2"),
-        ("k1", "rad^(1-α)", "k1, weight of sig(e1)^α"),
-        ("k2", "s^β rad^(1-β)", "k2, weight of sig(e2)^β"),
-        ("k", "1/s²", "k, linear reaching gain"),
-        ("eta", "rad/s²", "η, margin of the switching gain"),
-        ("x0", "rad/s²", "b0 (RNFTSMC) or λ0 (ANFTSMC)"),
-        ("x1", "1/s²", "b1 (RNFTSMC) or λ1 (ANFTSMC)"),
-        ("x2", "1/rad", "b2 (RNFTSMC) or λ2 (ANFTSMC)"),
-        ("sw", "", "switching code φ on s (`SW_*`)"),
-        ("sw_param", "", "φ's parameter"),
-        ("sw2", "", "switching code φ2 on e2 in the equivalent control"),
-        ("sw2_param", "", "φ2's parameter"),
-    ],
+    """
+    alpha     | –             | α, exponent on e1, α > β
+    beta      | –             | β, exponent on e2, 1 < β < 2
+    k1        | rad^(1-α)     | k1, weight of sig(e1)^α
+    k2        | s^β rad^(1-β) | k2, weight of sig(e2)^β
+    k         | 1/s²          | k, linear reaching gain
+    eta       | rad/s²        | η, margin of the switching gain
+    x0        | rad/s²        | b0 (RNFTSMC) or λ0 (ANFTSMC)
+    x1        | 1/s²          | b1 (RNFTSMC) or λ1 (ANFTSMC)
+    x2        | 1/rad         | b2 (RNFTSMC) or λ2 (ANFTSMC)
+    sw        | –             | switching code φ on s (`SW_*`)
+    sw_param  | –             | φ's parameter
+    sw2       | –             | switching code φ2 on e2 in the equivalent control
+    sw2_param | –             | φ2's parameter
+    """,
 )
 NF_ALPHA, NF_BETA, NF_K1, NF_K2, NF_K, NF_ETA = NFTSM.indices(
     "alpha", "beta", "k1", "k2", "k", "eta"

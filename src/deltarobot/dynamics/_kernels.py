@@ -39,16 +39,16 @@ from .friction import friction_torque
 #: the model coefficient vector (``AnalyticModel.params``); table in docs/dynamics.md
 MODEL = Layout(
     "model coefficients",
-    [
-        ("i_joint", "kg m²", "I_joint, inertia about each actuated joint (motor, arm, elbow)"),
-        ("k_aa", "kg", "k_aa, mass weight of the elbow velocity v_a, per leg"),
-        ("k_ab", "kg", "k_ab, cross weight of v_a and the platform velocity v_b, per leg"),
-        ("k_bb", "kg", "k_bb, mass translating with the platform"),
-        ("mg_elbow", "kg", "mass whose weight acts at each elbow"),
-        ("mg_platform", "kg", "mass whose weight acts at the platform"),
-        ("damping", "N m s/rad", "c_d, viscous joint damping in C"),
-        ("g", "m/s²", "gravitational acceleration"),
-    ],
+    """
+    i_joint     | kg m²     | I_joint, inertia about each actuated joint (motor, arm, elbow)
+    k_aa        | kg        | k_aa, mass weight of the elbow velocity v_a, per leg
+    k_ab        | kg        | k_ab, cross weight of v_a and the platform velocity v_b, per leg
+    k_bb        | kg        | k_bb, mass translating with the platform
+    mg_elbow    | kg        | mass whose weight acts at each elbow
+    mg_platform | kg        | mass whose weight acts at the platform
+    damping     | N m s/rad | c_d, viscous joint damping in C
+    g           | m/s²      | gravitational acceleration
+    """,
 )
 P_I_JOINT, P_K_AA, P_K_AB, P_K_BB = MODEL.indices("i_joint", "k_aa", "k_ab", "k_bb")
 P_MG_ELBOW, P_MG_PLATFORM, P_DAMPING, P_G = MODEL.indices("mg_elbow", "mg_platform", "damping", "g")

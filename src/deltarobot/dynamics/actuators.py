@@ -33,14 +33,14 @@ FloatArray = NDArray[np.float64]
 #: the motor parameter vector (``DCMotor.params()``); table in docs/dynamics.md
 MOTOR = Layout(
     "motor parameters",
-    [
-        ("resistance", "Ω", "R, armature resistance"),
-        ("inductance", "H", "L, armature inductance"),
-        ("torque_constant", "N m/A", "K_m, motor side"),
-        ("back_emf", "V s/rad", "K_b, motor side"),
-        ("gear_ratio", "", "K_r = θ_m / θ"),
-        ("mode", "", "`DriveMode` code: 0 torque, 1 voltage"),
-    ],
+    """
+    resistance      | Ω       | R, armature resistance
+    inductance      | H       | L, armature inductance
+    torque_constant | N m/A   | K_m, motor side
+    back_emf        | V s/rad | K_b, motor side
+    gear_ratio      | –       | K_r = θ_m / θ
+    mode            | –       | `DriveMode` code: 0 torque, 1 voltage
+    """,
 )
 M_RESISTANCE, M_INDUCTANCE, M_TORQUE_CONSTANT = MOTOR.indices(
     "resistance", "inductance", "torque_constant"

@@ -34,16 +34,16 @@ FloatArray = NDArray[np.float64]
 #: the friction parameter vector (``Friction.params()``); table in docs/dynamics.md
 FRICTION = Layout(
     "friction parameters",
-    [
-        ("viscous", "N m s/rad", "V, viscous coefficient"),
-        ("coulomb", "N m", "F_c, dynamic Coulomb torque"),
-        ("static", "N m", "F_s, breakaway torque (F_c when no Stribeck effect)"),
-        ("stribeck_velocity", "rad/s", "v_st, Stribeck velocity"),
-        ("smoothing_velocity", "rad/s", "v_s in tanh(θ̇/v_s), the smooth sign"),
-        ("ripple_amplitude", "", "a, relative position ripple, in [0, 1)"),
-        ("ripple_order", "", "n, ripple periods per joint revolution"),
-        ("ripple_phase", "rad", "φ, ripple phase"),
-    ],
+    """
+    viscous            | N m s/rad | V, viscous coefficient
+    coulomb            | N m       | F_c, dynamic Coulomb torque
+    static             | N m       | F_s, breakaway torque (F_c when no Stribeck effect)
+    stribeck_velocity  | rad/s     | v_st, Stribeck velocity
+    smoothing_velocity | rad/s     | v_s in tanh(θ̇/v_s), the smooth sign
+    ripple_amplitude   | –         | a, relative position ripple, in [0, 1)
+    ripple_order       | –         | n, ripple periods per joint revolution
+    ripple_phase       | rad       | φ, ripple phase
+    """,
 )
 F_VISCOUS, F_COULOMB, F_STATIC = FRICTION.indices("viscous", "coulomb", "static")
 F_STRIBECK_VELOCITY, F_SMOOTHING_VELOCITY = FRICTION.indices(

@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 
 from .._jit import njit
 from .._kinematics_kernels import N_WORK, W_U, W_W
-from .._layout import Layout, block
+from .._layout import Layout
 from ..dynamics._kernels import N_PARAMS
 from ..dynamics.friction import N_FRICTION_PARAMS
 
@@ -32,18 +32,18 @@ PYTHON_CONTROLLER = -1
 #: the per-run settings, a float vector so that a batch can vary them run by run
 RUN = Layout(
     "run settings",
-    [
-        ("payload_mass", "kg", "extra platform mass of the square-wave payload (0: none)"),
-        ("payload_period", "s", "period of the payload's pick and drop"),
-        ("payload_duty", "", "fraction of the period the payload is carried"),
-        ("payload_phase", "", "phase of the square wave, in periods"),
-        ("noise_q", "rad", "standard deviation of the angle noise"),
-        ("noise_dq", "rad/s", "standard deviation of the rate noise"),
-        ("quantum", "rad", "encoder step (0: no quantisation)"),
-        ("delay", "", "measurement delay in control periods"),
-        ("seed", "", "seed of the noise generator"),
-        block("friction", N_FRICTION_PARAMS, "", "the plant's joint friction (zeros: none)"),
-    ],
+    f"""
+    payload_mass                  | kg    | extra platform mass of the square-wave payload (0: none)
+    payload_period                | s     | period of the payload's pick and drop
+    payload_duty                  | –     | fraction of the period the payload is carried
+    payload_phase                 | –     | phase of the square wave, in periods
+    noise_q                       | rad   | standard deviation of the angle noise
+    noise_dq                      | rad/s | standard deviation of the rate noise
+    quantum                       | rad   | encoder step (0: no quantisation)
+    delay                         | –     | measurement delay in control periods
+    seed                          | –     | seed of the noise generator
+    friction[{N_FRICTION_PARAMS}] | –     | the plant's joint friction (zeros: none)
+    """,
 )
 (R_PAYLOAD_MASS, R_PAYLOAD_PERIOD, R_PAYLOAD_DUTY, R_PAYLOAD_PHASE, R_NOISE_Q, R_NOISE_DQ,
  R_QUANTUM, R_DELAY, R_SEED, R_FRICTION) = RUN.indices(*RUN.names)  # fmt: skip
