@@ -114,3 +114,81 @@ def test_model_mismatch_scales_masses_and_inertia():
 
 
 # --------------------------------------------------------------------------- measurement
+
+
+# --------------------------------------------------------------------------- field checks
+
+
+def test_payload_messages_give_the_bound_and_the_unit():
+    with pytest.raises(
+        ValueError, match=r"PayloadSquareWave\.mass must be a finite number >= 0 kg"
+    ):
+        D.PayloadSquareWave(mass=-1.0, period=1.0)
+    with pytest.raises(ValueError, match=r"PayloadSquareWave\.period must be .* > 0 s, got 0"):
+        D.PayloadSquareWave(mass=1.0, period=0)
+    with pytest.raises(ValueError, match=r"PayloadSquareWave\.duty .* in \[0, 1\], got 1\.5"):
+        D.PayloadSquareWave(mass=1.0, period=1.0, duty=1.5)
+    w = D.PayloadSquareWave(mass=np.float64(1), period=2)  # stored back as plain floats
+    assert type(w.mass) is float and type(w.period) is float
+
+
+class _Record:
+    def __init__(self, **fields):
+        vars(self).update(fields)
+
+
+@pytest.mark.parametrize(
+    ("rule", "good", "bad", "message"),
+    [
+        ("> 0 | s", 1e-9, 0.0, r"r\.x must be a finite number > 0 s, got 0\.0"),
+        ("<= 2.5 | –", -3, 2.6, r"must be a finite number <= 2\.5, got 2\.6"),
+        ("in (1, 2) | –", 1.5, 2.0, r"must be a finite number in \(1, 2\), got 2\.0"),
+        ("real | rad", -1e9, math.inf, r"must be a finite number rad, got inf"),
+        (">= 0 or None | N m", None, -1, r"must be a finite number >= 0 N m, got -1"),
+        ("integer >= 1 | –", 3, 0, r"r\.x must be an integer >= 1, got 0"),
+        ("integer | –", 3, 3.0, r"must be an integer, got 3\.0"),
+        (">= 0 | –", 0, True, r"must be a finite number >= 0, got True"),
+    ],
+)
+def test_check_fields_rules(rule, good, bad, message):
+    from deltarobot._validate import check_fields
+
+    check_fields(_Record(x=good), f"x | {rule}", label="r.{field}")
+    with pytest.raises(KeyError, match=message):
+        check_fields(_Record(x=bad), f"x | {rule}", label="r.{field}", error=KeyError)
+
+
+def test_check_fields_rejects_an_unreadable_table():
+    from deltarobot._validate import check_fields
+
+    for table, message in [
+        ("x | >= 0", r"'x \| >= 0' should have 3 cells"),
+        ("x | positive | –", r"x: cannot read the rule 'positive'"),
+        ("x | integer > 0 | –", r"x: write integer bounds with >= or <="),
+        ("x | integer >= 0 | s", r"x: an integer takes no unit"),
+    ]:
+        with pytest.raises(ValueError, match=message):
+            check_fields(_Record(x=1), table)
+
+
+def test_checked_runs_before_the_class_own_post_init():
+    from dataclasses import dataclass
+
+    from deltarobot._validate import checked
+
+    seen = []
+
+    @dataclass(frozen=True)
+    @checked("x | >= 1 | m", store=True)
+    class Rec:
+        x: float
+
+        def __post_init__(self):
+            seen.append(self.x)
+
+    assert type(Rec(np.float64(2.0)).x) is float and seen == [2.0]
+    with pytest.raises(ValueError, match=r"Rec\.x must be a finite number >= 1 m, got 0"):
+        Rec(0)
+    assert seen == [2.0]
+    with pytest.raises(ValueError, match=r"cannot read the rule 'big'"):
+        checked("x | big | m")

@@ -7,7 +7,8 @@ with a message that names the quantity, what is allowed and what was given, e.g.
 strings are never numbers here (``True`` is not 1 N m, ``"3"`` is not 3 s).
 
 :func:`check_fields` checks the fields of a record from a small declaration table
-(``field | rule | unit``), the way the records' ``__post_init__`` methods use it.
+(``field | rule | unit``); the class decorator :func:`checked` makes it the record's
+``__post_init__``.
 """
 
 from __future__ import annotations
@@ -16,7 +17,10 @@ import functools
 import math
 import numbers
 import re
-from typing import Any
+from collections.abc import Callable
+from typing import Any, TypeVar
+
+T = TypeVar("T", bound=type)
 
 
 def _bound_text(low: float | None, high: float | None, low_open: bool, high_open: bool) -> str:
@@ -203,3 +207,44 @@ def check_fields(
         checked = (integer if is_int else real)(value, what, error=error, **kw)
         if store:
             object.__setattr__(obj, name, checked)
+
+
+def checked(
+    table: str,
+    *,
+    label: str = "{owner}.{field}",
+    error: type[Exception] = ValueError,
+    store: bool = True,
+) -> Callable[[T], T]:
+    """Class decorator: the dataclass checks its fields by ``table`` when built.
+
+    Put it under ``@dataclass`` (it must give the class its ``__post_init__`` first)::
+
+        @dataclass(frozen=True)
+        @checked('''
+            mass   | >= 0 | kg
+            period | > 0  | s
+        ''')
+        class Payload:
+            mass: float
+            period: float
+
+    The arguments are those of :func:`check_fields`; a ``__post_init__`` the class
+    defines itself runs after the checks. A malformed ``table`` raises ``ValueError``
+    here, at the class definition.
+    """
+    _field_rules(table)
+
+    def decorate(cls: T) -> T:
+        own = cls.__dict__.get("__post_init__")
+
+        def __post_init__(self: Any) -> None:
+            check_fields(self, table, label=label, error=error, store=store)
+            if own is not None:
+                own(self)
+
+        __post_init__.__qualname__ = f"{cls.__qualname__}.__post_init__"
+        cls.__post_init__ = __post_init__  # type: ignore[attr-defined]
+        return cls
+
+    return decorate

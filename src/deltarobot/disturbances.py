@@ -2,7 +2,8 @@
 
 Each is a frozen dataclass that checks itself when built and has vectorised methods;
 the simulator precomputes arrays from them on its own time grid. Units are SI:
-torques [N m], masses [kg], angles [rad], times [s].
+torques [N m], masses [kg], angles [rad], times [s]. A method that takes times ``t``
+raises ``ValueError`` when ``t`` is not a finite 1-D array (a scalar is one time).
 
 - :class:`SinusoidalDisturbance`, :class:`ThesisDisturbance`: joint torques ``τ_d(t)``.
 - :class:`PayloadSquareWave`: an extra platform mass picked and dropped periodically.
@@ -16,26 +17,17 @@ both act inside the compiled loop (docs/simulator.md).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Protocol, runtime_checkable
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ._validate import nonnegative, positive, real
+from ._validate import checked
 from .robot import DeltaRobot
 from .units import NEWTON_INCH
 
 FloatArray = NDArray[np.float64]
-
-
-def _checked(obj: object, field: str, check: Callable[..., float] = real, **bounds: Any) -> float:
-    """``obj.field`` checked by ``check`` (a :mod:`deltarobot._validate` function, with
-    ``bounds``) under the name ``Class.field``, stored back as a float."""
-    x = check(getattr(obj, field), f"{type(obj).__name__}.{field}", **bounds)
-    object.__setattr__(obj, field, x)
-    return x
 
 
 def _times(t: ArrayLike, owner: object) -> FloatArray:
@@ -143,13 +135,7 @@ class SinusoidalDisturbance:
         return np.array(self.phases)
 
     def torque(self, t: ArrayLike) -> FloatArray:
-        """``τ_d`` [N m], shape (N, 3), at the times ``t`` (N,) [s].
-
-        Raises
-        ------
-        ValueError
-            ``t`` is not a finite 1-D array.
-        """
+        """``τ_d`` [N m], shape (N, 3), at the times ``t`` (N,) [s]."""
         tt = _times(t, self)
         arg = 2.0 * math.pi * tt[:, None, None] * self.frequency_array + self.phase_array
         return np.einsum("nik,ik->ni", np.sin(arg), self.amplitude_array)
@@ -166,6 +152,7 @@ THESIS_AMPLITUDES_NIN = ((26.0, 16.0), (21.0, 21.0), (19.0, 27.0))
 
 
 @dataclass(frozen=True)
+@checked("scale | >= 0 | –")
 class ThesisDisturbance:
     """The time-varying disturbance of thesis §5.8, read in N·in and converted to N·m.
 
@@ -187,22 +174,13 @@ class ThesisDisturbance:
 
     scale: float = 1.0
 
-    def __post_init__(self) -> None:
-        _checked(self, "scale", nonnegative)
-
     def as_sinusoidal(self) -> SinusoidalDisturbance:
         """This disturbance as a :class:`SinusoidalDisturbance` [N m]."""
         amp = np.array(THESIS_AMPLITUDES_NIN) * NEWTON_INCH * self.scale
         return SinusoidalDisturbance(_tuple2(amp), (1.25, 2.5), (0.0, 0.5 * math.pi))
 
     def torque(self, t: ArrayLike) -> FloatArray:
-        """``τ_d`` [N m], shape (N, 3), at the times ``t`` (N,) [s].
-
-        Raises
-        ------
-        ValueError
-            ``t`` is not a finite 1-D array.
-        """
+        """``τ_d`` [N m], shape (N, 3), at the times ``t`` (N,) [s]."""
         return self.as_sinusoidal().torque(t)
 
 
@@ -210,6 +188,14 @@ class ThesisDisturbance:
 
 
 @dataclass(frozen=True)
+@checked(
+    """
+    mass   | >= 0      | kg
+    period | > 0       | s
+    duty   | in [0, 1] | –
+    phase  | real      | –
+    """,
+)
 class PayloadSquareWave:
     """An extra platform mass that is picked up and dropped periodically.
 
@@ -242,26 +228,22 @@ class PayloadSquareWave:
     duty: float = 0.5
     phase: float = 0.0
 
-    def __post_init__(self) -> None:
-        _checked(self, "mass", nonnegative)
-        _checked(self, "period", positive)
-        _checked(self, "duty", low=0.0, high=1.0)
-        _checked(self, "phase")
-
     def mass_at(self, t: ArrayLike) -> FloatArray:
-        """Payload mass [kg], shape (N,), at the times ``t`` (N,) [s].
-
-        Raises
-        ------
-        ValueError
-            ``t`` is not a finite 1-D array.
-        """
+        """Payload mass [kg], shape (N,), at the times ``t`` (N,) [s]."""
         tt = _times(t, self)
         on = np.mod(tt / self.period + self.phase, 1.0) < self.duty
         return np.where(on, self.mass, 0.0)
 
 
 @dataclass(frozen=True)
+@checked(
+    """
+    mass_scale    | >= 0 | –
+    inertia_scale | >= 0 | –
+    damping_scale | >= 0 | –
+    payload       | >= 0 | kg
+    """,
+)
 class ModelMismatch:
     """Scale factors between a nominal robot and the true one.
 
@@ -286,10 +268,6 @@ class ModelMismatch:
     inertia_scale: float = 1.0
     damping_scale: float = 1.0
     payload: float = 0.0
-
-    def __post_init__(self) -> None:
-        for field in ("mass_scale", "inertia_scale", "damping_scale", "payload"):
-            _checked(self, field, nonnegative)
 
     def apply(self, robot: DeltaRobot) -> DeltaRobot:
         """A copy of ``robot`` with the factors applied (``robot.replace``).

@@ -26,7 +26,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._jit import njit, njit_kernel
 from .._layout import Layout
-from .._validate import nonnegative, positive, real
+from .._validate import checked
 from ..kinematics import as_vectors
 
 FloatArray = NDArray[np.float64]
@@ -88,7 +88,21 @@ def friction_batch(fparams, theta, dtheta, out):
         friction_torque(fparams, theta[n], dtheta[n], out[n])
 
 
+# ripple_amplitude < 1: the friction must not change sign
 @dataclass(frozen=True)
+@checked(
+    """
+    viscous            | >= 0         | N m s/rad
+    coulomb            | >= 0         | N m
+    static             | >= 0 or None | N m
+    stribeck_velocity  | > 0          | rad/s
+    smoothing_velocity | > 0          | rad/s
+    ripple_amplitude   | in [0, 1)    | –
+    ripple_order       | >= 0         | periods per revolution
+    ripple_phase       | real         | rad
+    """,
+    store=False,
+)
 class Friction:
     """Joint friction, the same law at each of the three joints; all zero by default.
 
@@ -126,18 +140,6 @@ class Friction:
     ripple_amplitude: float = 0.0
     ripple_order: float = 1.0
     ripple_phase: float = 0.0
-
-    def __post_init__(self) -> None:
-        nonnegative(self.viscous, "Friction.viscous", unit="N m s/rad")
-        nonnegative(self.coulomb, "Friction.coulomb", unit="N m")
-        if self.static is not None:
-            nonnegative(self.static, "Friction.static", unit="N m")
-        positive(self.stribeck_velocity, "Friction.stribeck_velocity", unit="rad/s")
-        positive(self.smoothing_velocity, "Friction.smoothing_velocity", unit="rad/s")
-        # a < 1: the friction must not change sign
-        real(self.ripple_amplitude, "Friction.ripple_amplitude", low=0.0, high=1.0, high_open=True)
-        nonnegative(self.ripple_order, "Friction.ripple_order", unit="periods per revolution")
-        real(self.ripple_phase, "Friction.ripple_phase", unit="rad")
 
     def params(self) -> FloatArray:
         """Parameter vector for :func:`friction_torque`, shape (N_FRICTION_PARAMS,)."""

@@ -7,7 +7,7 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from .._validate import integer, is_real, nonnegative, positive, real
+from .._validate import checked, is_real, positive, real
 from ..control import Controller
 from ..disturbances import ModelMismatch, PayloadSquareWave, ThesisDisturbance
 from ..dynamics.friction import Friction
@@ -21,6 +21,17 @@ from .serialise import scenario_to_dict, to_toml
 
 
 @dataclass(frozen=True)
+@checked(
+    """
+    noise_q        | >= 0         | rad
+    noise_dq       | >= 0         | rad/s
+    delay          | >= 0         | s
+    counts_per_rev | integer >= 0 | –
+    seed           | integer >= 0 | –
+    """,
+    label="sensor.{field}",
+    error=ScenarioError,
+)
 class Sensor:
     """Measurement chain of a sampled controller.
 
@@ -34,16 +45,6 @@ class Sensor:
     counts_per_rev: int = 0
     delay: float = 0.0
     seed: int = 0
-
-    def __post_init__(self) -> None:
-        for name, unit in (("noise_q", "rad"), ("noise_dq", "rad/s"), ("delay", "s")):
-            value = nonnegative(
-                getattr(self, name), f"sensor.{name}", unit=unit, error=ScenarioError
-            )
-            object.__setattr__(self, name, value)
-        for name in ("counts_per_rev", "seed"):
-            value = integer(getattr(self, name), f"sensor.{name}", low=0, error=ScenarioError)
-            object.__setattr__(self, name, value)
 
     @property
     def active(self) -> bool:

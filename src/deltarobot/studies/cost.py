@@ -26,11 +26,23 @@ from typing import Any
 
 import numpy as np
 
-from .._validate import nonnegative, real
+from .._validate import checked
 from .errors import StudyError
 
 
 @dataclass(frozen=True)
+@checked(
+    """
+    rms           | >= 0      | –
+    chattering    | >= 0      | –
+    torque        | >= 0      | –
+    diverged      | >= 0      | –
+    torque_margin | in [0, 1) | –
+    """,
+    label="cost weight {field}",
+    error=StudyError,
+    store=False,
+)
 class CostWeights:
     """Weights of the cost (see the module docstring).
 
@@ -45,13 +57,6 @@ class CostWeights:
     torque: float = 1.0
     diverged: float = 100.0
     torque_margin: float = 0.9
-
-    def __post_init__(self) -> None:
-        for name in ("rms", "chattering", "torque", "diverged"):
-            nonnegative(getattr(self, name), f"cost weight {name}", error=StudyError)
-        real(
-            self.torque_margin, "torque_margin", low=0.0, high=1.0, high_open=True, error=StudyError
-        )
 
 
 def parse_weights(text: str | None) -> CostWeights:
