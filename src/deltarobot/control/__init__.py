@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from .base import CompiledController, Controller, ModelTerms, ReferenceSample
+from .base import CompiledController, ControlInputs, Controller, ModelTerms, ReferenceSample
 from .baselines import ComputedTorque, PDGravity
 from .gain_sets import (
     ANFTSMC_DEFAULT,
@@ -89,6 +89,7 @@ __all__ = [
     "CSMCGains",
     "CompiledController",
     "ComputedTorque",
+    "ControlInputs",
     "Controller",
     "ModelTerms",
     "PDGains",

@@ -86,6 +86,14 @@ def check_model_terms(model_terms: Any) -> ModelTerms:
     return out[0], out[1], out[2]
 
 
+#: What the simulator passes to a controller's ``output`` and ``state_derivative``, in
+#: order: ``t`` [s], ``q`` (3,) [rad], ``dq`` (3,) [rad/s], ``ref``, ``z`` (n_states,),
+#: ``model_terms``.
+ControlInputs = tuple[float, FloatArray, FloatArray, ReferenceSample, FloatArray, ModelTerms]
+#: :data:`ControlInputs` as :class:`CompiledController` takes them (arrays checked there).
+CompiledInputs = tuple[float, ArrayLike, ArrayLike, ReferenceSample, ArrayLike, ModelTerms]
+
+
 @runtime_checkable
 class Controller(Protocol):
     """What the simulator needs from a controller (user ones run on the generic path).
@@ -103,25 +111,13 @@ class Controller(Protocol):
 
     def initial_state(self) -> FloatArray: ...
 
-    def output(
-        self,
-        t: float,
-        q: FloatArray,
-        dq: FloatArray,
-        ref: ReferenceSample,
-        z: FloatArray,
-        model_terms: ModelTerms,
-    ) -> FloatArray: ...
+    def output(self, *inputs: *ControlInputs) -> FloatArray:
+        """τ (3,) [N m]; implement as ``output(self, t, q, dq, ref, z, model_terms)``."""
+        ...
 
-    def state_derivative(
-        self,
-        t: float,
-        q: FloatArray,
-        dq: FloatArray,
-        ref: ReferenceSample,
-        z: FloatArray,
-        model_terms: ModelTerms,
-    ) -> FloatArray: ...
+    def state_derivative(self, *inputs: *ControlInputs) -> FloatArray:
+        """ż (n_states,), with the arguments of :meth:`output`."""
+        ...
 
 
 class CompiledController:
@@ -248,38 +244,14 @@ class CompiledController:
             raise ValueError(f"unknown controller kind {self.kind}")
         return tau, zdot, s
 
-    def output(
-        self,
-        t: float,
-        q: ArrayLike,
-        dq: ArrayLike,
-        ref: ReferenceSample,
-        z: ArrayLike,
-        model_terms: ModelTerms,
-    ) -> FloatArray:
+    def output(self, *inputs: *CompiledInputs) -> FloatArray:
         """Joint torques τ (3,) [N m]; arguments as :meth:`evaluate`."""
-        return self.evaluate(t, q, dq, ref, z, model_terms)[0]
+        return self.evaluate(*inputs)[0]
 
-    def state_derivative(
-        self,
-        t: float,
-        q: ArrayLike,
-        dq: ArrayLike,
-        ref: ReferenceSample,
-        z: ArrayLike,
-        model_terms: ModelTerms,
-    ) -> FloatArray:
+    def state_derivative(self, *inputs: *CompiledInputs) -> FloatArray:
         """ż (n_states,); arguments as :meth:`evaluate`."""
-        return self.evaluate(t, q, dq, ref, z, model_terms)[1]
+        return self.evaluate(*inputs)[1]
 
-    def sliding_variable(
-        self,
-        t: float,
-        q: ArrayLike,
-        dq: ArrayLike,
-        ref: ReferenceSample,
-        z: ArrayLike,
-        model_terms: ModelTerms,
-    ) -> FloatArray:
+    def sliding_variable(self, *inputs: *CompiledInputs) -> FloatArray:
         """Sliding variable s (3,) (tracking error for the baselines); as :meth:`evaluate`."""
-        return self.evaluate(t, q, dq, ref, z, model_terms)[2]
+        return self.evaluate(*inputs)[2]
