@@ -175,7 +175,7 @@ class RNFTSMCGains(_NFTSMGains):
     Raises
     ------
     ValueError
-        A gain is outside its range (the message names it).
+        A gain is outside its range, or ``α <= β`` (the message names it).
     """
 
     b0: float = 9.5
@@ -214,7 +214,7 @@ class ANFTSMCGains(_NFTSMGains):
     Raises
     ------
     ValueError
-        A gain is outside its range (the message names it).
+        As :class:`RNFTSMCGains`, or ``b_hat0`` is not three estimates >= 0.
     """
 
     lambda0: float = 1.0

@@ -166,17 +166,10 @@ def dynamics_work():
     every call, or making views of one buffer there, costs 100-200 ns of reference
     counting per step, a fifth of the step).
     """
-    return (
-        np.empty((N_WORK, 3, 3)),
-        np.empty(3),
-        np.empty((3, 3)),
-        np.empty((3, 3)),
-        np.empty((3, 3)),
-        np.empty((3, 3)),
-        np.empty(3),
-        np.empty(3),
-        np.empty((3, 3)),
-    )
+    work = np.empty((N_WORK, 3, 3))
+    mat = np.empty((5, 3, 3))  # jac, jdot, m, c, minv: distinct C-contiguous rows
+    vec = np.empty((3, 3))  # p, g, f
+    return (work, vec[0], mat[0], mat[1], mat[2], mat[3], vec[1], vec[2], mat[4])
 
 
 @njit_kernel

@@ -148,10 +148,13 @@ class AnalyticModel:
     ) -> FloatArray:
         """Joint torques ``τ = M θ̈ + C θ̇ + G + F`` [N m], shape (..., 3).
 
+        ``theta`` [rad], ``theta_dot`` [rad/s] and ``theta_ddot`` [rad/s²] are each of
+        shape (3,) or (..., 3).
+
         Raises
         ------
         ValueError, UnreachableError, SingularityError
-            As :meth:`terms`.
+            As :meth:`terms`, or ``theta_ddot`` is not a finite (..., 3) array.
         """
         m, cqd, g, f = self._dynamics_terms(theta, theta_dot)
         qdd = as_vectors(theta_ddot, "theta_ddot", "rad/s^2")
@@ -162,10 +165,12 @@ class AnalyticModel:
     ) -> FloatArray:
         """Joint accelerations ``θ̈ = M⁻¹ (τ - C θ̇ - G - F)`` [rad/s²], shape (..., 3).
 
+        The state ``(theta [rad], theta_dot [rad/s])`` under the joint torques ``tau`` [N m].
+
         Raises
         ------
         ValueError, UnreachableError, SingularityError
-            As :meth:`terms`.
+            As :meth:`terms`, or ``tau`` is not a finite array of shape (..., 3).
         """
         m, cqd, g, f = self._dynamics_terms(theta, theta_dot)
         t = as_vectors(tau, "tau", "N m")

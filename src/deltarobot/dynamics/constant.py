@@ -75,9 +75,6 @@ class ConstantLumpedModel(AnalyticModel):
     def _coefficients(robot: DeltaRobot) -> FloatArray:
         return lumped_coefficients(robot)
 
-    def __repr__(self) -> str:
-        return f"{type(self).__name__}({self.robot.name!r}, theta0={self.theta0.tolist()})"
-
     def terms(
         self, theta: ArrayLike, theta_dot: ArrayLike | None = None
     ) -> tuple[FloatArray, FloatArray, FloatArray]:
@@ -95,3 +92,6 @@ class ConstantLumpedModel(AnalyticModel):
             np.broadcast_to(self.c0, (*lead, 3, 3)).copy(),
             np.broadcast_to(self.g0, (*lead, 3)).copy(),
         )
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.robot.name!r}, theta0={self.theta0.tolist()})"
