@@ -39,16 +39,16 @@ from .friction import friction_torque
 #: the model coefficient vector (``AnalyticModel.params``); table in docs/dynamics.md
 MODEL = Layout(
     "model coefficients",
-    [
-        ("i_joint", "kg m²", "I_joint, inertia about each actuated joint (motor, arm, elbow)"),
-        ("k_aa", "kg", "k_aa, mass weight of the elbow velocity v_a, per leg"),
-        ("k_ab", "kg", "k_ab, cross weight of v_a and the platform velocity v_b, per leg"),
-        ("k_bb", "kg", "k_bb, mass translating with the platform"),
-        ("mg_elbow", "kg", "mass whose weight acts at each elbow"),
-        ("mg_platform", "kg", "mass whose weight acts at the platform"),
-        ("damping", "N m s/rad", "c_d, viscous joint damping in C"),
-        ("g", "m/s²", "gravitational acceleration"),
-    ],
+    """
+    i_joint     | kg m²     | I_joint, inertia about each actuated joint (motor, arm, elbow)
+    k_aa        | kg        | k_aa, mass weight of the elbow velocity v_a, per leg
+    k_ab        | kg        | k_ab, cross weight of v_a and the platform velocity v_b, per leg
+    k_bb        | kg        | k_bb, mass translating with the platform
+    mg_elbow    | kg        | mass whose weight acts at each elbow
+    mg_platform | kg        | mass whose weight acts at the platform
+    damping     | N m s/rad | c_d, viscous joint damping in C
+    g           | m/s²      | gravitational acceleration
+    """,
 )
 P_I_JOINT, P_K_AA, P_K_AB, P_K_BB = MODEL.indices("i_joint", "k_aa", "k_ab", "k_bb")
 P_MG_ELBOW, P_MG_PLATFORM, P_DAMPING, P_G = MODEL.indices("mg_elbow", "mg_platform", "damping", "g")
@@ -166,17 +166,10 @@ def dynamics_work():
     every call, or making views of one buffer there, costs 100-200 ns of reference
     counting per step, a fifth of the step).
     """
-    return (
-        np.empty((N_WORK, 3, 3)),
-        np.empty(3),
-        np.empty((3, 3)),
-        np.empty((3, 3)),
-        np.empty((3, 3)),
-        np.empty((3, 3)),
-        np.empty(3),
-        np.empty(3),
-        np.empty((3, 3)),
-    )
+    work = np.empty((N_WORK, 3, 3))
+    mat = np.empty((5, 3, 3))  # jac, jdot, m, c, minv: distinct C-contiguous rows
+    vec = np.empty((3, 3))  # p, g, f
+    return (work, vec[0], mat[0], mat[1], mat[2], mat[3], vec[1], vec[2], mat[4])
 
 
 @njit_kernel
