@@ -1,0 +1,115 @@
+"""Compiled kernels of the drive chain: gear torque, motor, current loop, encoder.
+
+Per joint, on the link side (the motor angle divided by the ratio ``N``): the motor
+angle ``q_m`` and rate ``ω`` (``θ_motor = N q_m``), the winding current ``i``. See
+docs/drive.md for the equations; the parameter vector is :data:`DRIVE`.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .._jit import njit_kernel
+from .._layout import Layout
+
+#: the drive parameter vector (``Drive.params()``); table in docs/drive.md
+DRIVE = Layout(
+    "drive parameters",
+    """
+    active               | –         | 1: the drive chain is in the loop, 0: ideal torque mode
+    ratio                | –         | N = motor angle / link angle
+    efficiency           | –         | η, gear efficiency when the motor drives the link
+    backdrive_efficiency | –         | η_b, gear efficiency when the link drives the motor
+    backlash             | rad       | total play of the gear, link side
+    stiffness            | N m/rad   | torsional stiffness of the gear, link side
+    gear_damping         | N m s/rad | damping of the gear's deflection, link side
+    resistance           | Ω         | R, winding resistance
+    inductance           | H         | L, winding inductance
+    torque_constant      | N m/A     | k_t, motor side
+    back_emf_constant    | V s/rad   | k_e, motor side
+    rotor_inertia        | kg m²     | J_m, rotor (and gear input), motor side
+    motor_viscous        | N m s/rad | viscous friction of the motor, motor side
+    motor_coulomb        | N m       | Coulomb friction of the motor, motor side
+    voltage              | V         | bus voltage: |u| <= voltage
+    peak_current         | A         | |i_cmd| <= peak_current
+    continuous_current   | A         | thermal rating, compared with the RMS current
+    current_bandwidth    | Hz        | bandwidth of the closed current loop (first order)
+    encoder_counts       | –         | encoder counts per motor revolution (0: exact angle)
+    velocity_filter      | Hz        | cut-off of the rate estimate's low-pass (0: none)
+    """,
+)
+(D_ACTIVE, D_RATIO, D_EFFICIENCY, D_BACKDRIVE, D_BACKLASH, D_STIFFNESS, D_GEAR_DAMPING,
+ D_RESISTANCE, D_INDUCTANCE, D_KT, D_KE, D_ROTOR_INERTIA, D_MOTOR_VISCOUS, D_MOTOR_COULOMB,
+ D_VOLTAGE, D_PEAK_CURRENT, D_CONTINUOUS_CURRENT, D_BANDWIDTH, D_ENCODER_COUNTS,
+ D_VELOCITY_FILTER) = DRIVE.indices(*DRIVE.names)  # fmt: skip
+N_DRIVE = DRIVE.size
+
+#: link-side rate [rad/s] below which the motor's Coulomb friction is smoothed (tanh)
+COULOMB_SMOOTHING = 0.05
+
+
+@njit_kernel
+def gear_torque(d, q, dq, qm, wm):
+    """Torque [N m] the gear applies to the link: ``k · dz(q_m - q) + c · (ω - q̇)`` in
+    contact, 0 inside the play (``dz`` the dead zone of half-width backlash / 2)."""
+    half = 0.5 * d[D_BACKLASH]
+    deflection = qm - q
+    if deflection > half:
+        wound = deflection - half
+    elif deflection < -half:
+        wound = deflection + half
+    else:
+        return 0.0
+    return d[D_STIFFNESS] * wound + d[D_GEAR_DAMPING] * (wm - dq)
+
+
+@njit_kernel
+def motor_acceleration(d, current, wm, tau_gear):
+    """``dω/dt`` [rad/s²] of the motor (link side) with winding ``current`` [A], under the
+    gear's reaction ``tau_gear`` [N m] (through the efficiency that the direction of
+    power flow selects) and the motor's own friction."""
+    n = d[D_RATIO]
+    if tau_gear * wm >= 0.0:  # the motor drives the link: the gear takes more
+        mesh = tau_gear / d[D_EFFICIENCY]
+    else:  # the link drives the motor back
+        mesh = tau_gear * d[D_BACKDRIVE]
+    friction = n * n * d[D_MOTOR_VISCOUS] * wm + n * d[D_MOTOR_COULOMB] * math.tanh(
+        wm / COULOMB_SMOOTHING
+    )
+    return (n * d[D_KT] * current - mesh - friction) / (n * n * d[D_ROTOR_INERTIA])
+
+
+@njit_kernel
+def current_command(d, tau_cmd):
+    """The current [A] a link torque command [N m] asks for, within ±peak_current."""
+    i_cmd = tau_cmd / (d[D_RATIO] * d[D_KT])
+    peak = d[D_PEAK_CURRENT]
+    return min(max(i_cmd, -peak), peak)
+
+
+@njit_kernel
+def voltage_needed(d, current, di_dt, wm):
+    """Winding voltage [V] for ``di/dt`` at motor speed ``N ω``: ``R i + L di/dt + k_e N ω``."""
+    return d[D_RESISTANCE] * current + d[D_INDUCTANCE] * di_dt + d[D_KE] * d[D_RATIO] * wm
+
+
+@njit_kernel
+def current_step(d, current, i_cmd, wm, h):
+    """The current after ``h`` [s] of the closed current loop (first order, bandwidth
+    ``f_c``) at a held command and motor speed, exactly; where the bus voltage cannot
+    drive that, the winding at ±voltage (R-L circuit, exactly). Returns
+    ``(current, di/dt at the start, u at the start)``."""
+    wc = 2.0 * math.pi * d[D_BANDWIDTH]
+    di_dt = wc * (i_cmd - current)
+    u = voltage_needed(d, current, di_dt, wm)
+    vmax = d[D_VOLTAGE]
+    if abs(u) <= vmax:
+        return i_cmd + (current - i_cmd) * math.exp(-wc * h), di_dt, u
+    u = vmax if u > 0.0 else -vmax
+    r, ell = d[D_RESISTANCE], d[D_INDUCTANCE]
+    steady = (u - d[D_KE] * d[D_RATIO] * wm) / r
+    return (
+        steady + (current - steady) * math.exp(-r * h / ell),
+        (u - r * current - d[D_KE] * d[D_RATIO] * wm) / ell,
+        u,
+    )
