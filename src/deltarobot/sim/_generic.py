@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 from .._kinematics_kernels import kinematic_state
 from ..control import Controller, ReferenceSample
 from ..dynamics._kernels import model_terms
-from . import _compiled as C
+from . import _stages as C
 from .records import DIVERGED, LoopSpec, Outputs, new_scratch
 
 FloatArray = NDArray[np.float64]

@@ -13,9 +13,10 @@ from typing import Any
 
 import numpy as np
 
-from . import _compiled as C
+from ..dynamics.friction import friction_torque
+from . import _stages as C
 from ._generic import LoopStopped
-from .records import DIVERGED, R_FRICTION, LoopSpec, Outputs, new_scratch
+from .records import DIVERGED, R_DELAY, R_FRICTION, R_NOISE_Q, LoopSpec, Outputs, new_scratch
 
 
 def run_stepping(spec: LoopSpec, plant: Any, out: Outputs) -> None:
@@ -33,7 +34,7 @@ def run_stepping(spec: LoopSpec, plant: Any, out: Outputs) -> None:
     has_friction = bool(np.any(friction != 0.0))
     x = spec.x0.copy()
     plant.reset(x[0:3], x[3:6])
-    measured = bool(np.any(spec.run[C.R_NOISE_Q : C.R_DELAY + 1] != 0.0))
+    measured = bool(np.any(spec.run[R_NOISE_Q : R_DELAY + 1] != 0.0))
     C.seed_noise(spec)
     z = x[6:]
     td = np.empty(3)
@@ -64,7 +65,7 @@ def run_stepping(spec: LoopSpec, plant: Any, out: Outputs) -> None:
         C.disturbance(spec.dist, t, td)
         td += w.tau
         if has_friction:  # joint friction at the step's start, held like the torque
-            C.friction_torque(friction, x[0:3], x[3:6], w.fr)
+            friction_torque(friction, x[0:3], x[3:6], w.fr)
             td -= w.fr
         q, dq = plant.step(td, h)
         x[0:3] = q

@@ -1,0 +1,206 @@
+"""The kernels every path of the loop shares: the disturbance, payload and sensor
+chain, the control law at a sample or a stage, the plant's acceleration.
+
+Each takes the run's :class:`~deltarobot.sim.records.LoopSpec` and its
+:class:`~deltarobot.sim.records.Scratch`; the compiled loop calls them in one kernel,
+the generic and stepping paths from Python.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._jit import njit, njit_kernel
+from ..control._kernels import control_law
+from ..dynamics._kernels import N_PARAMS, P_K_BB, P_MG_PLATFORM, model_terms, terms_from_kinematics
+from ..dynamics.friction import N_FRICTION_PARAMS, friction_torque
+from ..kinematics import DIRECT_SINGULARITY_TOL
+from .records import (
+    MAX_RATE,
+    R_DELAY,
+    R_FRICTION,
+    R_NOISE_DQ,
+    R_NOISE_Q,
+    R_PAYLOAD_DUTY,
+    R_PAYLOAD_MASS,
+    R_PAYLOAD_PERIOD,
+    R_PAYLOAD_PHASE,
+    R_QUANTUM,
+    R_SEED,
+)
+
+SING_TOL = DIRECT_SINGULARITY_TOL
+
+
+@njit_kernel
+def disturbance(dist, t, out):
+    """Sum of sinusoids per joint: ``dist[j, k] = (amplitude [N m], ω [rad/s], phase [rad])``."""
+    for j in range(3):
+        acc = 0.0
+        for k in range(dist.shape[1]):
+            acc += dist[j, k, 0] * math.sin(dist[j, k, 1] * t + dist[j, k, 2])
+        out[j] = acc
+
+
+@njit_kernel
+def payload_mass(run, t):
+    """Extra platform mass [kg] of a square-wave pick-and-drop payload at time ``t``."""
+    mass = run[R_PAYLOAD_MASS]
+    if mass == 0.0:
+        return 0.0
+    phase = (t / run[R_PAYLOAD_PERIOD] + run[R_PAYLOAD_PHASE]) % 1.0
+    return mass if phase < run[R_PAYLOAD_DUTY] else 0.0
+
+
+@njit_kernel
+def _solve_spd(m, rhs, out):
+    """``out = m⁻¹ rhs`` by cofactors; False unless ``m`` has a positive determinant."""
+    c00 = m[1, 1] * m[2, 2] - m[1, 2] * m[2, 1]
+    c01 = m[1, 2] * m[2, 0] - m[1, 0] * m[2, 2]
+    c02 = m[1, 0] * m[2, 1] - m[1, 1] * m[2, 0]
+    det = m[0, 0] * c00 + m[0, 1] * c01 + m[0, 2] * c02
+    if not det > 0.0:
+        return False
+    c11 = m[0, 0] * m[2, 2] - m[0, 2] * m[2, 0]
+    c12 = m[0, 1] * m[2, 0] - m[0, 0] * m[2, 1]
+    c22 = m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0]
+    c10 = m[0, 2] * m[2, 1] - m[0, 1] * m[2, 2]
+    c20 = m[0, 1] * m[1, 2] - m[0, 2] * m[1, 1]
+    c21 = m[0, 2] * m[1, 0] - m[0, 0] * m[1, 2]
+    out[0] = (c00 * rhs[0] + c10 * rhs[1] + c20 * rhs[2]) / det
+    out[1] = (c01 * rhs[0] + c11 * rhs[1] + c21 * rhs[2]) / det
+    out[2] = (c02 * rhs[0] + c12 * rhs[1] + c22 * rhs[2]) / det
+    return True
+
+
+@njit_kernel
+def _saturate(tau, tlim):
+    for i in range(3):
+        if tau[i] > tlim:
+            tau[i] = tlim
+        elif tau[i] < -tlim:
+            tau[i] = -tlim
+
+
+@njit_kernel
+def finite_state(x):
+    """Whether ``[q, q̇, z]`` is finite with every joint rate below ``MAX_RATE``."""
+    for i in range(x.shape[0]):
+        if not math.isfinite(x[i]):
+            return False
+    for i in range(3, 6):
+        if abs(x[i]) > MAX_RATE:
+            return False
+    return True
+
+
+@njit
+def seed_noise(spec):
+    """Seed the sensor noise of the run (numba's generator is per thread, so this is
+    reproducible inside ``prange``); a run without noise draws nothing."""
+    run = spec.run
+    if run[R_NOISE_Q] > 0.0 or run[R_NOISE_DQ] > 0.0:
+        np.random.seed(int(run[R_SEED]))  # noqa: NPY002
+
+
+@njit_kernel
+def measure(spec, w, k, x):
+    """The sensor chain at control sample ``k // ratio``: the noisy, quantised reading of
+    the true ``x[0:6] = [q, q̇]`` is stored, and the reading ``delay`` samples old (the
+    first one before that) is loaded into ``w.q``, ``w.dq``."""
+    run = spec.run
+    j = k // spec.ratio
+    noise_q = run[R_NOISE_Q]
+    noise_dq = run[R_NOISE_DQ]
+    noisy = noise_q > 0.0 or noise_dq > 0.0
+    quantum = run[R_QUANTUM]
+    for i in range(3):
+        qm = x[i]
+        dqm = x[3 + i]
+        if noisy:
+            qm += noise_q * np.random.standard_normal()  # noqa: NPY002
+            dqm += noise_dq * np.random.standard_normal()  # noqa: NPY002
+        if quantum > 0.0:
+            qm = quantum * math.floor(qm / quantum + 0.5)
+        w.meas[j, i] = qm
+        w.meas[j, 3 + i] = dqm
+    delay = int(run[R_DELAY])
+    jd = j - delay if j >= delay else 0
+    for i in range(3):
+        w.q[i] = w.meas[jd, i]
+        w.dq[i] = w.meas[jd, 3 + i]
+
+
+@njit_kernel
+def _load_reference(spec, w, ri):
+    for i in range(3):
+        w.qd[i] = spec.q_ref[ri, i]
+        w.dqd[i] = spec.dq_ref[ri, i]
+        w.ddqd[i] = spec.ddq_ref[ri, i]
+
+
+@njit_kernel
+def _law(spec, w, t, ri, measured, tau, s):
+    """The control law at ``w.q``, ``w.dq``, ``w.z`` and the reference of half-step index
+    ``ri``, saturated, into ``tau``, ``w.zdot``, ``s``; returns a status. The controller's
+    model (unless frozen) takes its kinematics at a ``measured`` state itself, or else
+    shares the plant's already in ``w`` (same geometry, same state: an RK4 stage)."""
+    _load_reference(spec, w, ri)
+    m0, c0, g0 = w.fm, w.fc, w.fg
+    if not spec.frozen:
+        m0, c0, g0 = w.m0, w.c0, w.g0
+        if measured:
+            st = model_terms(
+                spec.geom, spec.model_params, w.q, w.dq, w.kin, w.p, w.jac, w.jdot, m0, c0, g0,
+                SING_TOL,
+            )  # fmt: skip
+            if st != 0:
+                return st
+        else:
+            terms_from_kinematics(
+                spec.model_params, spec.geom[2], w.q, w.dq, w.u, w.w, w.jac, w.jdot, m0, c0, g0
+            )
+    control_law(
+        spec.kind, spec.gains, t, w.q, w.dq, w.qd, w.dqd, w.ddqd, w.z, m0, c0, g0, tau, w.zdot, s
+    )
+    _saturate(tau, spec.torque_limit)
+    return 0
+
+
+@njit_kernel
+def controller_step(spec, w, t, ri):
+    """The sampled law at the measured state ``w.q``, ``w.dq``, ``w.z`` into ``w.tau``,
+    ``w.zdot``, ``w.s`` (see :func:`_law`); returns a status."""
+    return _law(spec, w, t, ri, True, w.tau, w.s)
+
+
+@njit_kernel
+def plant_acceleration(spec, w, t):
+    """``w.acc`` = the plant's θ̈ at ``(w.q, w.dq)`` under ``w.tau_stage`` at time ``t``:
+    payload, disturbance and friction included, from the kinematics already in ``w``.
+    Returns False when the mass matrix is not positive definite."""
+    extra = payload_mass(spec.run, t)
+    for i in range(N_PARAMS):
+        w.pp[i] = spec.plant_params[i]
+    w.pp[P_K_BB] += extra
+    w.pp[P_MG_PLATFORM] += extra
+    terms_from_kinematics(w.pp, spec.geom[2], w.q, w.dq, w.u, w.w, w.jac, w.jdot, w.m, w.c, w.g)
+    disturbance(spec.dist, t, w.td)
+    fric = spec.run[R_FRICTION : R_FRICTION + N_FRICTION_PARAMS]
+    for i in range(N_FRICTION_PARAMS):
+        if fric[i] != 0.0:
+            friction_torque(fric, w.q, w.dq, w.fr)
+            for j in range(3):
+                w.td[j] -= w.fr[j]
+            break
+    c, dq = w.c, w.dq
+    for i in range(3):
+        w.rhs[i] = (
+            w.tau_stage[i]
+            + w.td[i]
+            - w.g[i]
+            - (c[i, 0] * dq[0] + c[i, 1] * dq[1] + c[i, 2] * dq[2])
+        )
+    return _solve_spd(w.m, w.rhs, w.acc)
