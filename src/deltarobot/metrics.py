@@ -18,7 +18,9 @@ run. Definitions (also in docs/metrics.md):
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+import math
+from dataclasses import asdict, dataclass, replace
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -45,6 +47,13 @@ class Metrics:
     control_energy_J: float
     t_steady_s: float
     convergence_tol_rad: float
+    # with the drive chain in the loop (docs/drive.md); None in torque mode
+    peak_current_A: list[float] | None = None
+    rms_current_A: list[float] | None = None
+    electrical_energy_J: float | None = None
+    copper_loss_J: float | None = None
+    shaft_work_J: float | None = None
+    magnetic_energy_change_J: float | None = None
 
     def to_dict(self) -> dict[str, object]:
         """Plain JSON-ready dictionary (``inf`` stays a float; json writes it as Infinity)."""
@@ -123,4 +132,19 @@ def compute(
         control_energy_J=control_energy(t, tau, dq),
         t_steady_s=float(t_steady),
         convergence_tol_rad=float(tol),
+    )
+
+
+def with_drive(m: Metrics, drive: dict[str, Any], duration: float) -> Metrics:
+    """``m`` with the drive's metrics, from the loop's per-joint integrals ``drive``
+    (``peak_current_A``, ``current_squared_A2s``, ``electrical_J``, ``copper_J``,
+    ``shaft_J`` per joint, and ``magnetic_change_J``), integrated at the loop's full rate."""
+    return replace(
+        m,
+        peak_current_A=[float(v) for v in drive["peak_current_A"]],
+        rms_current_A=[math.sqrt(v / duration) for v in drive["current_squared_A2s"]],
+        electrical_energy_J=float(sum(drive["electrical_J"])),
+        copper_loss_J=float(sum(drive["copper_J"])),
+        shaft_work_J=float(sum(drive["shaft_J"])),
+        magnetic_energy_change_J=float(drive["magnetic_change_J"]),
     )

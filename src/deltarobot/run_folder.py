@@ -62,6 +62,14 @@ SERIES: tuple[tuple[str, tuple[str, str, str]], ...] = (
     ("p_ref", ("x_ref", "y_ref", "z_ref")),
 )
 _FIXED = ("t", *(c for _, cols in SERIES for c in cols))
+#: the drive chain's (N, 3) series (docs/drive.md), written after :data:`SERIES` by a run
+#: with a drive: winding current [A], voltage [V], motor angle over the ratio [rad]
+DRIVE_SERIES: tuple[tuple[str, tuple[str, str, str]], ...] = (
+    ("current", ("i1", "i2", "i3")),
+    ("voltage", ("u1", "u2", "u3")),
+    ("motor_angle", ("qm1", "qm2", "qm3")),
+)
+_DRIVE = tuple(c for _, cols in DRIVE_SERIES for c in cols)
 
 
 # --- encoding ---------------------------------------------------------------------------
@@ -148,12 +156,15 @@ def timeseries_columns(
     z: FloatArray,
     state_names: tuple[str, ...],
 ) -> dict[str, FloatArray]:
-    """The columns of ``timeseries.csv``: ``t``, each of :data:`SERIES`, the states.
+    """The columns of ``timeseries.csv``: ``t``, each of :data:`SERIES`, those of
+    :data:`DRIVE_SERIES` that ``series`` holds, the states.
 
     A state whose name is already a column is written as ``z_<name>``.
     """
     cols: dict[str, FloatArray] = {"t": t}
-    for name, keys in SERIES:
+    for name, keys in (*SERIES, *DRIVE_SERIES):
+        if name not in series:
+            continue
         for j, key in enumerate(keys):
             cols[key] = series[name][:, j]
     for j, name in enumerate(state_names):
@@ -337,16 +348,21 @@ def read_run(directory: str | Path) -> RunRecord:
     info = read_json(metrics_path).get("info", {})
     if not isinstance(info, dict):
         raise ScenarioError(f"{metrics_path}: 'info' must be a JSON object, got {info!r}")
-    written = [c for c in cols if c not in _FIXED]  # the states, as timeseries_columns names them
+    fixed = _FIXED + (_DRIVE if all(c in cols for c in _DRIVE) else ())
+    written = [c for c in cols if c not in fixed]  # the states, as timeseries_columns names them
     names = [
-        c[2:] if c.startswith("z_") and (c[2:] in _FIXED or c[2:] in written[:k]) else c
+        c[2:] if c.startswith("z_") and (c[2:] in fixed or c[2:] in written[:k]) else c
         for k, c in enumerate(written)
     ]
     states = [cols[c] for c in written]
     n = cols["t"].size
     return RunRecord(
         t=cols["t"],
-        series={name: np.stack([cols[k] for k in keys], axis=1) for name, keys in SERIES},
+        series={
+            name: np.stack([cols[k] for k in keys], axis=1)
+            for name, keys in (*SERIES, *DRIVE_SERIES)
+            if keys[0] in fixed
+        },
         z=np.stack(states, axis=1) if states else np.empty((n, 0)),
         state_names=tuple(names),
         robot=robot,

@@ -94,22 +94,42 @@ def voltage_needed(d, current, di_dt, wm):
 
 
 @njit_kernel
-def current_step(d, current, i_cmd, wm, h):
-    """The current after ``h`` [s] of the closed current loop (first order, bandwidth
-    ``f_c``) at a held command and motor speed, exactly; where the bus voltage cannot
-    drive that, the winding at ±voltage (R-L circuit, exactly). Returns
-    ``(current, di/dt at the start, u at the start)``."""
+def current_segment(d, current, i_cmd, wm):
+    """The current over a substep that starts at ``current`` [A] under the held command
+    ``i_cmd`` at the motor speed ``wm`` (link side): ``i(t) = a + (current - a) e^{-λ t}``.
+
+    The closed current loop (first order, ``λ = 2π f_c``, ``a = i_cmd``) where the bus can
+    supply the voltage it needs at the start; else the winding at ``u = ±voltage``, an
+    R-L circuit (``λ = R / L``, ``a = (u - k_e N ω) / R``). Returns ``(a, λ, u)`` with
+    ``u`` NaN in the first case (the voltage then follows the motion).
+    """
     wc = 2.0 * math.pi * d[D_BANDWIDTH]
-    di_dt = wc * (i_cmd - current)
-    u = voltage_needed(d, current, di_dt, wm)
+    u = voltage_needed(d, current, wc * (i_cmd - current), wm)
     vmax = d[D_VOLTAGE]
     if abs(u) <= vmax:
-        return i_cmd + (current - i_cmd) * math.exp(-wc * h), di_dt, u
+        return i_cmd, wc, math.nan
     u = vmax if u > 0.0 else -vmax
-    r, ell = d[D_RESISTANCE], d[D_INDUCTANCE]
-    steady = (u - d[D_KE] * d[D_RATIO] * wm) / r
-    return (
-        steady + (current - steady) * math.exp(-r * h / ell),
-        (u - r * current - d[D_KE] * d[D_RATIO] * wm) / ell,
-        u,
-    )
+    return (u - d[D_KE] * d[D_RATIO] * wm) / d[D_RESISTANCE], d[D_RESISTANCE] / d[D_INDUCTANCE], u
+
+
+@njit_kernel
+def current_step(d, current, i_cmd, wm, h):
+    """The current after ``h`` [s] of :func:`current_segment`, exactly. Returns
+    ``(current, di/dt at the start, u at the start)``."""
+    a, lam, u = current_segment(d, current, i_cmd, wm)
+    di_dt = lam * (a - current)
+    if math.isnan(u):
+        u = voltage_needed(d, current, di_dt, wm)
+    return a + (current - a) * math.exp(-lam * h), di_dt, u
+
+
+@njit_kernel
+def segment_integrals(a, lam, i0, h):
+    """``(∫ i dt, ∫ t i dt, ∫ i² dt)`` over ``[0, h]`` of ``i(t) = a + (i0 - a) e^{-λ t}``."""
+    b = i0 - a
+    e = math.exp(-lam * h)
+    one = (1.0 - e) / lam
+    integral = a * h + b * one
+    moment = 0.5 * a * h * h + b * (one / lam - h * e / lam)
+    squares = a * a * h + 2.0 * a * b * one + b * b * (1.0 - e * e) / (2.0 * lam)
+    return integral, moment, squares

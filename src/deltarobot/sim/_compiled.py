@@ -33,6 +33,8 @@ from __future__ import annotations
 
 from .._jit import njit, njit_parallel, prange
 from .._kinematics_kernels import kinematic_state
+from ..drive._kernels import D_ACTIVE
+from ._drive_loop import run_drive
 from ._stages import (
     SING_TOL,
     _law,
@@ -49,6 +51,8 @@ from .records import DIVERGED, LoopSpec, Outputs, new_scratch
 def run_one(spec, out):
     """Simulate one closed loop into ``out`` (:class:`Outputs`); returns
     ``(status, last_good_step)``."""
+    if spec.drive[D_ACTIVE] != 0.0:
+        return run_drive(spec, out)
     w = new_scratch(spec)
     h = spec.h
     n_steps = spec.n_steps
@@ -137,7 +141,7 @@ def run_of(batch, b):
         batch.geom, batch.plant_params[b], batch.model_params[b], batch.frozen, batch.fixed,
         batch.kind, batch.gains[b], batch.nz, batch.torque_limit, batch.run[b], batch.dist[b],
         batch.x0[b], batch.h, batch.n_steps, batch.sampled, batch.ratio, batch.q_ref,
-        batch.dq_ref, batch.ddq_ref,
+        batch.dq_ref, batch.ddq_ref, batch.drive[b], batch.xd0[b], batch.substeps,
     )  # fmt: skip
 
 
@@ -147,6 +151,9 @@ def run_batch(batch, out, status, last_step):
     axis, see ``records.PER_RUN``), in parallel; ``out`` likewise, status and last step
     (B,) int64."""
     for b in prange(batch.x0.shape[0]):
-        st, last = run_one(run_of(batch, b), Outputs(out.x[b], out.tau[b], out.s[b], out.p[b]))
+        series = Outputs(
+            out.x[b], out.tau[b], out.s[b], out.p[b], out.i[b], out.u[b], out.qm[b], out.stats[b]
+        )
+        st, last = run_one(run_of(batch, b), series)
         status[b] = st
         last_step[b] = last

@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 from .._jit import njit
 from .._kinematics_kernels import N_WORK, W_U, W_W
 from .._layout import Layout
+from ..drive._kernels import D_ACTIVE
 from ..dynamics._kernels import N_PARAMS
 from ..dynamics.friction import N_FRICTION_PARAMS
 
@@ -70,6 +71,9 @@ class LoopSpec(NamedTuple):
     h : float, loop step [s]; n_steps : int
     sampled : bool, zero-order-hold control every ``ratio`` steps; ratio : int
     q_ref, dq_ref, ddq_ref : (2 n_steps + 1, 3) the reference on the half-step grid
+    drive : (N_DRIVE,) the drive chain (layout ``drive._kernels.DRIVE``; ``active`` 0: ideal
+        torque mode); xd0 : (9,) its initial ``[q_m, ω, i]``; substeps : int, plant
+        substeps per step with the drive on
     """
 
     geom: FloatArray
@@ -91,14 +95,17 @@ class LoopSpec(NamedTuple):
     q_ref: FloatArray
     dq_ref: FloatArray
     ddq_ref: FloatArray
+    drive: FloatArray
+    xd0: FloatArray
+    substeps: int
 
 
 #: the fields that carry a run axis in a batch; the others are shared by its runs
-PER_RUN = ("plant_params", "model_params", "gains", "run", "dist", "x0")
+PER_RUN = ("plant_params", "model_params", "gains", "run", "dist", "x0", "drive", "xd0")
 
 
 #: the fields that carry a run axis in a batch; the others are shared by its runs
-PER_RUN = ("plant_params", "model_params", "gains", "run", "dist", "x0")
+PER_RUN = ("plant_params", "model_params", "gains", "run", "dist", "x0", "drive", "xd0")
 
 
 class Outputs(NamedTuple):
@@ -113,17 +120,32 @@ class Outputs(NamedTuple):
     tau: FloatArray
     s: FloatArray
     p: FloatArray
+    i: FloatArray
+    u: FloatArray
+    qm: FloatArray
+    stats: FloatArray
 
 
-def new_outputs(n_steps: int, nz: int, batch: int | None = None) -> Outputs:
-    """Zeroed :class:`Outputs` for ``n_steps`` steps (with a run axis if ``batch``)."""
+def new_outputs(n_steps: int, nz: int, batch: int | None = None, drive: bool = False) -> Outputs:
+    """Zeroed :class:`Outputs` for ``n_steps`` steps (with a run axis if ``batch``); the
+    drive's series (one row each unless ``drive``) and its per-joint statistics (3, 5)."""
     lead = () if batch is None else (batch,)
+    rows = n_steps + 1 if drive else 1
     return Outputs(
         np.zeros((*lead, n_steps + 1, 6 + nz)),
         np.zeros((*lead, n_steps + 1, 3)),
         np.zeros((*lead, n_steps + 1, 3)),
         np.zeros((*lead, n_steps + 1, 3)),
+        np.zeros((*lead, rows, 3)),
+        np.zeros((*lead, rows, 3)),
+        np.zeros((*lead, rows, 3)),
+        np.zeros((*lead, 3, 5)),
     )
+
+
+def has_drive(spec: LoopSpec) -> bool:
+    """Whether ``spec`` (one run or a batch) has the drive chain in the loop."""
+    return bool(np.any(np.asarray(spec.drive)[..., D_ACTIVE] != 0.0))
 
 
 class Scratch(NamedTuple):

@@ -45,11 +45,22 @@ class SimulationResult:
     state_names: tuple[str, ...]
     robot: DeltaRobot
     info: dict[str, Any] = field(default_factory=dict)
+    current: FloatArray | None = None
+    voltage: FloatArray | None = None
+    motor_angle: FloatArray | None = None
 
     @cached_property
     def metrics(self) -> _metrics.Metrics:
-        """The run's :class:`~deltarobot.metrics.Metrics` (computed once)."""
-        return _metrics.compute(self.t, self.q, self.q_ref, self.dq, self.tau, self.p, self.p_ref)
+        """The run's :class:`~deltarobot.metrics.Metrics` (computed once), with the drive's
+        current and energies when the run had a drive (from ``info["drive"]``)."""
+        m = _metrics.compute(self.t, self.q, self.q_ref, self.dq, self.tau, self.p, self.p_ref)
+        drive = self.info.get("drive")
+        return m if drive is None else _metrics.with_drive(m, drive, self.duration)
+
+    @property
+    def duration(self) -> float:
+        """Simulated time [s]."""
+        return float(self.t[-1] - self.t[0])
 
     @property
     def e(self) -> FloatArray:
@@ -58,7 +69,11 @@ class SimulationResult:
 
     def columns(self) -> dict[str, FloatArray]:
         """Every time series as named 1-D columns, in the order of ``timeseries.csv``."""
-        series = {name: getattr(self, name) for name, _ in run_folder.SERIES}
+        series = {
+            name: value
+            for name, _ in (*run_folder.SERIES, *run_folder.DRIVE_SERIES)
+            if (value := getattr(self, name)) is not None
+        }
         return run_folder.timeseries_columns(self.t, series, self.z, self.state_names)
 
     def to_csv(self, path: str | Path) -> Path:
@@ -106,4 +121,7 @@ def load_run(directory: str | Path) -> SimulationResult:
         state_names=rec.state_names,
         robot=rec.robot,
         info=rec.info,
+        current=series.get("current"),
+        voltage=series.get("voltage"),
+        motor_angle=series.get("motor_angle"),
     )

@@ -11,15 +11,18 @@ All three read one :class:`~deltarobot.sim.records.LoopSpec` from
 from __future__ import annotations
 
 import time
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from ..drive._kernels import DRIVE
 from ..scenarios import PlantKind, Scenario
 from . import _compiled as C
+from ._drive_loop import S_COPPER, S_CURRENT_SQUARED, S_ELECTRICAL, S_PEAK_CURRENT, S_SHAFT
 from ._generic import LoopStopped, run_generic
 from ._stepping import run_stepping
-from .records import LoopSpec, Outputs, new_outputs
+from .records import LoopSpec, Outputs, has_drive, new_outputs
 from .result import SimulationResult
 from .spec import (
     Path,
@@ -65,7 +68,7 @@ def run_spec(scenario: Scenario, spec: LoopSpec) -> Outputs:
         A MuJoCo plant without the ``mujoco`` extra installed.
     """
     path = loop_path(scenario)
-    out = new_outputs(spec.n_steps, spec.nz)
+    out = new_outputs(spec.n_steps, spec.nz, drive=has_drive(spec))
     try:
         if path is Path.COMPILED:
             status, last = C.run_one(spec, out)
@@ -107,7 +110,7 @@ def simulate(scenario: Scenario) -> SimulationResult:
     loop_start = time.perf_counter()
     out = run_spec(scenario, spec)
     loop_time = time.perf_counter() - loop_start
-    info = {
+    info: dict[str, Any] = {
         "scenario": scenario.name,
         "controller": controller_label(scenario),
         "plant": scenario.plant.value,
@@ -137,4 +140,24 @@ def simulate(scenario: Scenario) -> SimulationResult:
         state_names=state_names,
         robot=scenario.robot,
         info=info,
+        **_drive_series(spec, out, info),
     )
+
+
+def _drive_series(spec: LoopSpec, out: Outputs, info: dict[str, Any]) -> dict[str, FloatArray]:
+    """The drive's series for the result, its integrals into ``info["drive"]``."""
+    if not has_drive(spec):
+        return {}
+    stats = out.stats
+    i = out.i
+    inductance = float(spec.drive[DRIVE.offset("inductance")])
+    info["drive"] = {
+        "peak_current_A": stats[:, S_PEAK_CURRENT].tolist(),
+        "current_squared_A2s": stats[:, S_CURRENT_SQUARED].tolist(),
+        "electrical_J": stats[:, S_ELECTRICAL].tolist(),
+        "copper_J": stats[:, S_COPPER].tolist(),
+        "shaft_J": stats[:, S_SHAFT].tolist(),
+        "magnetic_change_J": float(0.5 * inductance * np.sum(i[-1] ** 2 - i[0] ** 2)),
+        "substeps": int(spec.substeps),
+    }
+    return {"current": out.i, "voltage": out.u, "motor_angle": out.qm}

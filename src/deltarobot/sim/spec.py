@@ -21,12 +21,16 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import _kinematics_kernels as K
+from .._kinematics_kernels import N_WORK
 from ..control import CompiledController
 from ..disturbances import SinusoidalDisturbance
+from ..drive._kernels import COULOMB_SMOOTHING, DRIVE
 from ..dynamics import ConstantLumpedModel
+from ..dynamics._kernels import model_terms
 from ..dynamics.lumped import lumped_coefficients
 from ..dynamics.rigid import rigid_coefficients
 from ..errors import ScenarioError, SimulationDivergedError
+from ..kinematics import DIRECT_SINGULARITY_TOL
 from ..references import JointReference, joint_reference
 from ..robot import DeltaRobot
 from ..scenarios import ControllerModel, PlantKind, Scenario
@@ -54,6 +58,16 @@ def loop_path(scenario: Scenario) -> Path:
         A combination no path supports (a Python controller on the MuJoCo plant).
     """
     builtin = isinstance(scenario.controller, CompiledController)
+    drive = getattr(scenario, "drive", None)
+    if (
+        drive is not None
+        and not drive.ideal
+        and not (builtin and scenario.plant is not PlantKind.MUJOCO)
+    ):
+        raise ScenarioError(
+            "the drive chain ([drive]) runs on the compiled path for now: a built-in "
+            "controller on plant.model = 'rigid' or 'lumped'"
+        )
     if scenario.plant is PlantKind.MUJOCO:
         if not builtin:
             raise ScenarioError(
@@ -126,6 +140,44 @@ def run_settings(scenario: Scenario, timing: Timing) -> FloatArray:
     return run
 
 
+def drive_settings(
+    scenario: Scenario, timing: Timing, plant_params: FloatArray, q0: FloatArray
+) -> tuple[FloatArray, FloatArray, int]:
+    """The drive's parameter vector, its initial ``[q_m, ω, i]`` (9,) and the plant
+    substeps per loop step.
+
+    The run starts at rest: the gear wound by the plant's gravity torque at ``q0`` (its
+    deflection ``G / k`` beyond half the play) and the current that holds it. The
+    substeps keep ``ω h_s <= 0.5`` for the gear's mode ``ω = √(k (1/J_m' + 1/M_ii))``
+    at ``q0`` and for the motor's Coulomb and viscous rates.
+    """
+    drive = getattr(scenario, "drive", None)
+    if drive is None or drive.ideal:
+        return DRIVE.zeros(), np.zeros(9), 1
+    d = drive.params()
+    geom = scenario.robot.geometry()
+    kin = np.empty((N_WORK, 3, 3))
+    m, c, g = np.empty((3, 3)), np.empty((3, 3)), np.empty(3)
+    st = model_terms(
+        geom, plant_params, q0, np.zeros(3), kin, np.empty(3), np.empty((3, 3)),
+        np.empty((3, 3)), m, c, g, DIRECT_SINGULARITY_TOL,
+    )  # fmt: skip
+    if st != 0:
+        raise ScenarioError("the drive's start pose is singular or out of reach")
+    n, k = drive.ratio, drive.stiffness
+    deflection = g / k + np.sign(g) * 0.5 * drive.backlash
+    current = g / (drive.efficiency * n * drive.torque_constant)
+    xd0 = np.concatenate([q0 + deflection, np.zeros(3), current])
+    reflected = drive.reflected_inertia
+    rates = [
+        math.sqrt(k * (1.0 / reflected + 1.0 / float(np.min(np.diag(m))))),
+        n * drive.motor_coulomb / (COULOMB_SMOOTHING * reflected),
+        drive.motor_viscous / drive.rotor_inertia,
+    ]
+    substeps = max(1, math.ceil(max(rates) * timing.step / 0.5))
+    return d, xd0, substeps
+
+
 def build_spec(scenario: Scenario, reference: JointReference | None = None) -> LoopSpec:
     """The loop specification of ``scenario`` (``reference`` when it is already known).
 
@@ -163,12 +215,14 @@ def build_spec(scenario: Scenario, reference: JointReference | None = None) -> L
     z0 = np.asarray(ctrl.initial_state(), dtype=float)
     # at rest on the first point, or off it by the scenario's initial error
     x0 = np.concatenate([ref.q[0] + np.asarray(scenario.initial_error), np.zeros(3), z0])
+    drive, xd0, substeps = drive_settings(scenario, timing, plant_params, x0[0:3])
     return LoopSpec(
         robot.geometry(), plant_params, model_params, frozen, fixed,  # the two models
         kind, gains, nz, float(scenario.effective_torque_limit),  # the controller
         run_settings(scenario, timing), disturbance_table(scenario), x0,  # this run
         timing.step, timing.n_steps, timing.sampled, timing.ratio,  # the time grid
         ref.q, ref.dq, ref.ddq,  # the reference on the half-step grid
+        drive, xd0, substeps,  # the drive chain
     )  # fmt: skip
 
 

@@ -27,7 +27,7 @@ from ..references import JointReference
 from ..robot import DeltaRobot
 from ..scenarios import PlantKind, Scenario
 from ..sim import _compiled as C
-from ..sim.records import LoopSpec, new_outputs
+from ..sim.records import LoopSpec, has_drive, new_outputs
 from ..sim.spec import build_spec, diverged, half_step_reference, stack_specs
 from ..trajectories import Trajectory
 from .errors import StudyError
@@ -204,7 +204,7 @@ def run_jobs(jobs: Sequence[Job]) -> list[Outcome]:
     ref = shared_reference(first)
     b = len(jobs)
     n = spec.n_steps
-    out = new_outputs(n, spec.nz, batch=b)
+    out = new_outputs(n, spec.nz, batch=b, drive=has_drive(spec))
     status = np.zeros(b, dtype=np.int64)
     last = np.zeros(b, dtype=np.int64)
     C.run_batch(spec, out, status, last)

@@ -1,0 +1,200 @@
+"""The compiled loop with the drive chain in it (docs/drive.md).
+
+Per joint the drive adds the motor angle and rate on the link side (``q_m``, ``ω``) and
+the winding current ``i``. The position controller is sampled every ``ratio`` steps on
+what a drive measures: the motor encoder's quantised ``q_m`` and the low-pass filtered
+difference of those angles as the rate (with ``encoder_counts = 0``, the exact motor
+angle and rate), then the sensor chain's noise and delay. Its
+torque command becomes a current command. Between samples the plant advances in
+``spec.substeps`` substeps per step; in each, the current follows its closed loop
+exactly (first order, or the R-L circuit at the bus voltage) at the motor speed of the
+substep's start, and the link and motor mechanics (gear compliance, backlash,
+efficiency) take one RK4 step with the current of each stage. The current and the
+energies are integrated exactly over each substep for the exponential current, with the
+motor speed taken linear across it.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._jit import njit, njit_kernel
+from .._kinematics_kernels import kinematic_state
+from ..drive._kernels import (
+    D_ENCODER_COUNTS,
+    D_INDUCTANCE,
+    D_KE,
+    D_KT,
+    D_RATIO,
+    D_RESISTANCE,
+    D_VELOCITY_FILTER,
+    current_command,
+    current_segment,
+    current_step,
+    gear_torque,
+    motor_acceleration,
+    segment_integrals,
+)
+from ._stages import (
+    SING_TOL,
+    controller_step,
+    finite_state,
+    measure,
+    plant_acceleration,
+    seed_noise,
+)
+from .records import DIVERGED, new_scratch
+
+#: columns of ``Outputs.stats``, per joint
+S_PEAK_CURRENT, S_CURRENT_SQUARED, S_ELECTRICAL, S_COPPER, S_SHAFT = 0, 1, 2, 3, 4
+N_STATS = 5
+
+
+@njit_kernel
+def _account(d, a, lam, u_bus, i0, i1, w0, w1, h, stats):
+    """Add one substep's current and energies to ``stats`` (one joint), exactly for the
+    exponential current and with the motor speed linear from ``w0`` to ``w1``: copper
+    ``∫ R i²``, shaft work ``∫ k_t N ω i``, electrical ``∫ u i`` (``u = ±voltage`` when
+    the bus limits it, else ``R i + L di/dt + k_e N ω``)."""
+    integral, moment, squares = segment_integrals(a, lam, i0, h)
+    speed_current = w0 * integral + (w1 - w0) / h * moment
+    n = d[D_RATIO]
+    copper = d[D_RESISTANCE] * squares
+    stats[S_CURRENT_SQUARED] += squares
+    stats[S_COPPER] += copper
+    stats[S_SHAFT] += d[D_KT] * n * speed_current
+    if math.isnan(u_bus):
+        magnetic = 0.5 * d[D_INDUCTANCE] * (i1 * i1 - i0 * i0)
+        stats[S_ELECTRICAL] += copper + magnetic + d[D_KE] * n * speed_current
+    else:
+        stats[S_ELECTRICAL] += u_bus * integral
+    stats[S_PEAK_CURRENT] = max(stats[S_PEAK_CURRENT], abs(i0), abs(i1))
+
+
+@njit
+def run_drive(spec, out):
+    """Simulate one closed loop with its drive chain into ``out``; returns
+    ``(status, last_good_step)`` as :func:`~deltarobot.sim._compiled.run_one`."""
+    w = new_scratch(spec)
+    d = spec.drive
+    h, n_steps, ratio, nz = spec.h, spec.n_steps, spec.ratio, spec.nz
+    n_sub = spec.substeps
+    hs = h / n_sub
+    x = w.x
+    xd = spec.xd0.copy()  # [q_m, ω, i] per joint
+    y = np.empty(12)  # [q, q̇, q_m, ω]
+    yt = np.empty(12)
+    kb = np.zeros((4, 12))
+    seg_a = np.zeros(3)  # the current of each joint over a substep (current_segment)
+    seg_lam = np.zeros(3)
+    seg_u = np.zeros(3)
+    i_cmd = np.zeros(3)
+    i_start = np.zeros(3)
+    i_end = np.zeros(3)
+    i_stage = np.zeros(3)
+    tau_gear = np.zeros(3)
+    reading = np.zeros(6)
+    last_angle = np.zeros(3)
+    rate = np.zeros(3)
+    q, dq, acc = w.q, w.dq, w.acc
+    ratio_n = d[D_RATIO]
+    counts = d[D_ENCODER_COUNTS]
+    quantum = 2.0 * math.pi / (counts * ratio_n) if counts > 0.0 else 0.0
+    period = ratio * h
+    f_v = d[D_VELOCITY_FILTER]
+    alpha = 1.0 - math.exp(-2.0 * math.pi * f_v * period) if f_v > 0.0 else 1.0
+    for j in range(3):
+        last_angle[j] = quantum * math.floor(xd[j] / quantum + 0.5) if quantum > 0.0 else xd[j]
+    stage_frac = (0.0, 0.5, 0.5, 1.0)
+    seed_noise(spec)
+    out.x[0, :] = x
+    for k in range(n_steps + 1):
+        t = k * h
+        if k % ratio == 0:
+            # what the drive measures: the motor encoder and the difference of its angles
+            for j in range(3):
+                if quantum > 0.0:
+                    angle = quantum * math.floor(xd[j] / quantum + 0.5)
+                    rate[j] += alpha * ((angle - last_angle[j]) / period - rate[j])
+                    last_angle[j] = angle
+                    reading[j] = angle
+                    reading[3 + j] = rate[j]
+                else:  # an ideal sensor on the motor: its exact angle and rate
+                    reading[j] = xd[j]
+                    reading[3 + j] = xd[3 + j]
+            measure(spec, w, k, reading)
+            for i in range(nz):
+                w.z[i] = x[6 + i]
+            st = controller_step(spec, w, t, 2 * k)
+            if st != 0:
+                return st, k
+            for i in range(nz):
+                x[6 + i] += ratio * h * w.zdot[i]
+            for j in range(3):
+                i_cmd[j] = current_command(d, w.tau[j])
+        for j in range(3):
+            out.tau[k, j] = w.tau[j]
+            out.s[k, j] = w.s[j]
+            out.qm[k, j] = xd[j]
+            out.i[k, j] = xd[6 + j]
+        for i in range(6):
+            y[i] = x[i]
+            y[6 + i] = xd[i]
+        for sub in range(n_sub):
+            for j in range(3):
+                i0 = xd[6 + j]
+                i_start[j] = i0
+                seg_a[j], seg_lam[j], seg_u[j] = current_segment(d, i0, i_cmd[j], xd[3 + j])
+                i_end[j] = seg_a[j] + (i0 - seg_a[j]) * math.exp(-seg_lam[j] * hs)
+                if sub == 0:
+                    out.u[k, j] = current_step(d, i0, i_cmd[j], xd[3 + j], hs)[2]
+            for stg in range(4):
+                c = stage_frac[stg] * hs
+                for i in range(12):
+                    yt[i] = y[i] if stg == 0 else y[i] + c * kb[stg - 1, i]
+                for j in range(3):
+                    q[j] = yt[j]
+                    dq[j] = yt[3 + j]
+                st = kinematic_state(spec.geom, q, dq, w.kin, w.p, w.jac, w.jdot, SING_TOL)
+                if st != 0:
+                    return st, k
+                if sub == 0 and stg == 0:
+                    for j in range(3):
+                        out.p[k, j] = w.p[j]
+                for j in range(3):
+                    decay = math.exp(-seg_lam[j] * c)
+                    i_stage[j] = seg_a[j] + (i_start[j] - seg_a[j]) * decay
+                    tau_gear[j] = gear_torque(d, yt[j], yt[3 + j], yt[6 + j], yt[9 + j])
+                    w.tau_stage[j] = tau_gear[j]
+                if k == n_steps:
+                    break
+                if not plant_acceleration(spec, w, t + sub * hs + c):
+                    return DIVERGED, k
+                for j in range(3):
+                    kb[stg, j] = yt[3 + j]
+                    kb[stg, 3 + j] = acc[j]
+                    kb[stg, 6 + j] = yt[9 + j]
+                    kb[stg, 9 + j] = motor_acceleration(d, i_stage[j], yt[9 + j], tau_gear[j])
+            if k == n_steps:
+                break
+            for i in range(12):
+                y[i] += hs / 6.0 * (kb[0, i] + 2.0 * kb[1, i] + 2.0 * kb[2, i] + kb[3, i])
+            for j in range(3):
+                _account(
+                    d, seg_a[j], seg_lam[j], seg_u[j], i_start[j], i_end[j], xd[3 + j],
+                    y[9 + j], hs, out.stats[j],
+                )  # fmt: skip
+                xd[6 + j] = i_end[j]
+            for i in range(6):
+                xd[i] = y[6 + i]
+        if k == n_steps:
+            break
+        for i in range(6):
+            x[i] = y[i]
+        for i in range(x.shape[0]):
+            out.x[k + 1, i] = x[i]
+        if not (finite_state(x) and finite_state(xd)):
+            return DIVERGED, k + 1
+    return 0, n_steps
