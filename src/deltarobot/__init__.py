@@ -24,6 +24,7 @@ from .control import (
     Switching,
 )
 from .disturbances import ModelMismatch, PayloadSquareWave, SinusoidalDisturbance, ThesisDisturbance
+from .drive import DRIVE_NAMES, Drive, drive_preset
 from .dynamics import (
     ConstantLumpedModel,
     DCMotor,
@@ -66,6 +67,7 @@ __version__ = "0.1.0"
 __all__ = [
     "ANFTSMC",
     "CSMC",
+    "DRIVE_NAMES",
     "RNFTSMC",
     "ComputedTorque",
     "ConstantLumpedModel",
@@ -73,6 +75,7 @@ __all__ = [
     "DCMotor",
     "DeltaRobot",
     "DeltaRobotError",
+    "Drive",
     "Friction",
     "JointReference",
     "LumpedModel",
@@ -100,6 +103,7 @@ __all__ = [
     "classify_singularity",
     "control",
     "disturbances",
+    "drive_preset",
     "forward_kinematics",
     "inverse_kinematics",
     "jacobian",
