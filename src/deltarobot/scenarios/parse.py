@@ -21,6 +21,9 @@ docs/scenarios.md and the built-in files for examples):
     [sensor]       noise_q [rad], noise_dq [rad/s], counts_per_rev, delay [s], seed
     [friction]     the plant's joint friction (deltarobot.dynamics.Friction fields), which
                    the controller's model does not know
+    [drive]        preset = one of deltarobot.DRIVE_NAMES ("ideal", torque mode, by
+                   default); any Drive field overrides the preset; another name is a
+                   label of your own and then needs every field (needs mode = "sampled")
     [simulation]   duration [s], dt [s], torque_limit [N m], initial_error (3 joint
                    errors [rad]: the robot starts at rest that far off the path)
 """
@@ -37,6 +40,8 @@ from typing import Any
 from .. import presets, trajectories
 from .._validate import is_real
 from ..disturbances import ModelMismatch, PayloadSquareWave, ThesisDisturbance
+from ..drive.model import PARAMETER_NAMES, Drive
+from ..drive.presets import DRIVE_NAMES, drive_preset
 from ..dynamics.friction import Friction
 from ..errors import ScenarioError
 from ..robot import DeltaRobot
@@ -61,6 +66,7 @@ TOP_LEVEL_KEYS = frozenset(
         "sensor",
         "simulation",
         "friction",
+        "drive",
     }
 )
 
@@ -108,6 +114,25 @@ def _get_number(table: dict[str, Any], key: str, default: float, where: str) -> 
     if not is_real(value):
         raise ScenarioError(f"{where}.{key} must be a number, got {value!r}")
     return float(value)
+
+
+def _drive(data: dict[str, Any]) -> Drive:
+    """The ``[drive]`` table: a preset (``"ideal"`` by default) with any fields overriding
+    it, or a name of your own with every field."""
+    tab = dict(_table(data, "drive", {"preset", *PARAMETER_NAMES}))
+    name = tab.pop("preset", "ideal")
+    if not isinstance(name, str):
+        raise ScenarioError(f"drive.preset must be a name (a string), got {name!r}")
+    if name in DRIVE_NAMES:
+        base = drive_preset(name)
+        return base.replace(**tab) if tab else base
+    missing = [n for n in PARAMETER_NAMES if n not in tab]
+    if missing:
+        raise ScenarioError(
+            f"drive.preset = {name!r} is not a drive preset ({', '.join(DRIVE_NAMES)}); a "
+            f"drive of your own needs every field, missing: {', '.join(missing)}"
+        )
+    return Drive(preset=name, **tab)
 
 
 def scenario_from_dict(data: dict[str, Any], source: str = "<dict>") -> Scenario:
@@ -187,6 +212,7 @@ def _from_dict(data: dict[str, Any]) -> Scenario:
         payload=PayloadSquareWave(**payload) if payload else None,
         mismatch=ModelMismatch(**mismatch),
         sensor=Sensor(**sensor),
+        drive=_drive(data),
         friction=Friction(**friction) if friction else None,
         initial_error=_vector(
             sim.get("initial_error", (0.0, 0.0, 0.0)), "simulation.initial_error"

@@ -10,6 +10,7 @@ from typing import Any
 from .._validate import checked, is_real, positive, real
 from ..control import Controller
 from ..disturbances import ModelMismatch, PayloadSquareWave, ThesisDisturbance
+from ..drive.model import Drive
 from ..dynamics.friction import Friction
 from ..errors import ScenarioError
 from ..robot import DeltaRobot
@@ -56,6 +57,8 @@ class Sensor:
 class Scenario:
     """One closed-loop experiment, fully specified. Vary it with :func:`dataclasses.replace`.
 
+    ``drive`` is each joint's drive chain (``[drive]``; the ideal one, torque mode, by
+    default); a real drive is digital, so it needs ``mode = SAMPLED``.
     ``torque_limit`` is the scenario's own actuator limit, kept as given;
     :attr:`effective_torque_limit` is the one that acts (the tighter of it and the
     robot's). :attr:`timing` is the loop's time grid.
@@ -81,6 +84,7 @@ class Scenario:
     payload: PayloadSquareWave | None = None
     mismatch: ModelMismatch = field(default_factory=ModelMismatch)
     sensor: Sensor = field(default_factory=Sensor)
+    drive: Drive = field(default_factory=Drive)
     friction: Friction | None = None
     initial_error: tuple[float, float, float] = (0.0, 0.0, 0.0)
     disturbance_phase: tuple[tuple[float, ...], ...] | None = None
@@ -131,6 +135,14 @@ class Scenario:
             raise ScenarioError(
                 "sensor noise, quantisation and delay act on a sampled controller: set "
                 "controller.mode = 'sampled' or remove the [sensor] settings"
+            )
+        if not isinstance(self.drive, Drive):
+            raise ScenarioError(f"drive must be a deltarobot.Drive, got {self.drive!r}")
+        if not self.drive.ideal and self.mode is not ControlMode.SAMPLED:
+            raise ScenarioError(
+                f"drive.preset = {self.drive.preset!r} is a digital drive: its position "
+                "controller runs at the control period, so set controller.mode = 'sampled' "
+                "(and controller.period), or drive.preset = 'ideal' for torque mode"
             )
         object.__setattr__(self, "_timing", self._build_timing())
 

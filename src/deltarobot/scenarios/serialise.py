@@ -2,7 +2,8 @@
 
 The dictionary is what :func:`~deltarobot.scenarios.scenario_from_dict` reads back; every
 field is written as given (``torque_limit`` too: the robot's own limit is applied by
-``Scenario.effective_torque_limit``, not written into the scenario's).
+``Scenario.effective_torque_limit``, not written into the scenario's). A real drive is
+written with its preset and every field (the ideal one, the default, not at all).
 """
 
 from __future__ import annotations
@@ -71,6 +72,8 @@ def scenario_to_dict(sc: Any) -> dict[str, Any]:
         out["payload"] = dataclasses.asdict(sc.payload)
     if sc.friction is not None:
         out["friction"] = plain(dataclasses.asdict(sc.friction))
+    if not sc.drive.ideal:  # every field: the file runs the same drive if a preset changes
+        out["drive"] = dataclasses.asdict(sc.drive)
     return out
 
 
