@@ -127,6 +127,14 @@ class Scenario:
             error=ScenarioError,
         )
         object.__setattr__(self, "torque_limit", limit)
+        if not isinstance(self.drive, Drive):
+            raise ScenarioError(f"drive must be a deltarobot.Drive, got {self.drive!r}")
+        if not self.drive.ideal and self.mode is not ControlMode.SAMPLED:
+            raise ScenarioError(
+                f"drive.preset = {self.drive.preset!r} is a digital drive: its position "
+                "controller runs at the control period, so set controller.mode = 'sampled' "
+                "(and controller.period), or drive.preset = 'ideal' for torque mode"
+            )
         if (
             self.mode is ControlMode.CONTINUOUS
             and self.sensor.active
@@ -135,14 +143,6 @@ class Scenario:
             raise ScenarioError(
                 "sensor noise, quantisation and delay act on a sampled controller: set "
                 "controller.mode = 'sampled' or remove the [sensor] settings"
-            )
-        if not isinstance(self.drive, Drive):
-            raise ScenarioError(f"drive must be a deltarobot.Drive, got {self.drive!r}")
-        if not self.drive.ideal and self.mode is not ControlMode.SAMPLED:
-            raise ScenarioError(
-                f"drive.preset = {self.drive.preset!r} is a digital drive: its position "
-                "controller runs at the control period, so set controller.mode = 'sampled' "
-                "(and controller.period), or drive.preset = 'ideal' for torque mode"
             )
         object.__setattr__(self, "_timing", self._build_timing())
 
