@@ -131,7 +131,9 @@ def test_maxon_presets_use_the_catalogue_values(name):
     m, g = MAXON_RE40_148877, MAXON_GP42C_203120
     assert d.ratio == g["ratio"] == 343 / 8
     assert (d.resistance, d.inductance, d.torque_constant) == (1.13, 0.33e-3, 60.3e-3)
-    assert d.back_emf_constant == pytest.approx(1.0 / (158.0 * TWO_PI / 60.0), rel=1e-15)
+    # k_e = k_t: the speed constant 158 rpm/V is the same constant within its rounding
+    assert d.back_emf_constant == d.torque_constant
+    assert d.back_emf_constant == pytest.approx(1.0 / m["speed_constant"], rel=2.5e-3)
     assert d.rotor_inertia == pytest.approx(152e-7, rel=1e-12)  # rotor 137 + input 15 g cm²
     assert d.voltage == m["nominal_voltage"] == 48.0
     assert (d.peak_current, d.encoder_counts, d.current_bandwidth) == (15.0, 4096, 1500.0)
@@ -145,7 +147,7 @@ def test_maxon_presets_use_the_catalogue_values(name):
     assert d.stall_torque == pytest.approx(42.875 * 0.0603 * 15.0 * d.efficiency, rel=1e-14)
     assert d.encoder_quantum == pytest.approx(TWO_PI / (4096 * 42.875), rel=1e-14)
     assert d.encoder_quantum == pytest.approx(3.5778e-5, rel=1e-4)  # 0.123 arcmin
-    assert d.no_load_speed == pytest.approx(48.0 * 158.0 * TWO_PI / 60.0 / 42.875, rel=1e-12)
+    assert d.no_load_speed == pytest.approx(48.0 / (0.0603 * 42.875), rel=1e-12)
     assert d.current_time_constant == pytest.approx(1.0 / (TWO_PI * 1500.0), rel=1e-15)
     assert d.electrical_time_constant == pytest.approx(0.33e-3 / 1.13, rel=1e-15)
 
@@ -306,7 +308,7 @@ def test_current_step_is_the_exact_first_order_response():
     assert abs(one - exact) < 1e-12 and abs(many - exact) < 1e-12
     assert np.abs(us).max() < 48.0  # never saturated
     assert di0 == pytest.approx(wc * (i_cmd - i0), rel=1e-15)
-    assert u0 == pytest.approx(1.13 * i0 + 0.33e-3 * di0 + d[K.D_KE] * 42.875 * wm, rel=1e-15)
+    assert u0 == pytest.approx(1.13 * i0 + 0.33e-3 * di0 + 0.0603 * 42.875 * wm, rel=1e-15)
     assert u0 == K.voltage_needed(d, i0, di0, wm)
 
 
@@ -320,7 +322,7 @@ def test_current_step_is_the_exact_first_order_response():
 )
 def test_current_step_at_the_bus_voltage_is_the_exact_rl_response(i0, i_cmd, wm, t):
     d = precision().params()
-    r, ell, emf = 1.13, 0.33e-3, d[K.D_KE] * 42.875 * wm
+    r, ell, emf = 1.13, 0.33e-3, 0.0603 * 42.875 * wm
     u = math.copysign(48.0, i_cmd)
     steady = (u - emf) / r
     exact = steady + (i0 - steady) * math.exp(-r * t / ell)

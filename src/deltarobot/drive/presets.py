@@ -90,7 +90,7 @@ def _re40(preset: str, *, efficiency: float, backlash: float, stiffness: float) 
         resistance=m["terminal_resistance"],
         inductance=m["terminal_inductance"],
         torque_constant=m["torque_constant"],
-        back_emf_constant=1.0 / m["speed_constant"],
+        back_emf_constant=m["torque_constant"],  # one constant: see maxon_re40_gp42c
         rotor_inertia=rotor,
         motor_viscous=0.0,
         motor_coulomb=m["torque_constant"] * RE40_EXTRA["no_load_current"],
@@ -112,9 +112,12 @@ def maxon_re40_gp42c() -> Drive:
     """The thesis's motor on the catalogue gearhead: maxon RE 40 148877 (48 V) with the
     GP 42 C 203120 planetary gearhead, 42.875:1, three stages.
 
-    Sources. Motor (R 1.13 Ω, L 0.33 mH, k_t 60.3 mN m/A, 158 rpm/V, rotor 137 g cm²)
-    and gearhead (ratio, input inertia 15 g cm²): the catalogue values of
+    Sources. Motor (R 1.13 Ω, L 0.33 mH, k_t 60.3 mN m/A, rotor 137 g cm²) and gearhead
+    (ratio, input inertia 15 g cm²): the catalogue values of
     :data:`~deltarobot.dynamics.actuators.MAXON_RE40_148877` and ``MAXON_GP42C_203120``.
+    The back-EMF constant is k_t itself: the sheet's speed constant 158 rpm/V gives
+    60.44 mV s/rad, the same constant within its rounding (0.23 %), and one constant
+    keeps the power balance (electrical = copper + shaft + magnetic) exact.
     Gear efficiency 0.72 and backlash 1.0°: maxon's catalogue page of the GP 42 C
     (maximum efficiency of the three-stage versions; "average backlash no-load" 1°).
     Motor friction: the no-load current 68.6 mA times k_t (4.1 mN m), taken as Coulomb.
