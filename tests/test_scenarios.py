@@ -16,6 +16,7 @@ def test_builtins_load_and_round_trip_through_toml(name):
     assert again.robot == sc.robot
     assert again.trajectory == sc.trajectory
     assert again.controller.gains == sc.controller.gains
+    assert again.drive == sc.drive and again.mismatch == sc.mismatch
     assert (again.mode, again.control_period, again.torque_limit) == (
         sc.mode,
         sc.control_period,
@@ -50,6 +51,10 @@ def test_default_scenario_is_the_thesis_experiment():
             r"duration 1\.0005 s in steps of simulation\.dt = 0\.001 s is 1000\.5, not a whole",
         ),
         ({"sensor": {"noise_q": 1e-4}}, "sampled controller"),
+        ({"drive": {"preset": "am8063-planetary"}}, r"digital drive.* controller\.mode"),
+        ({"drive": {"gear": 1}}, r"unknown key\(s\) \['gear'\] in \[drive\]"),
+        ({"drive": {"preset": "maxon"}}, "not a drive preset"),
+        ({"drive": {"stiffness": 1e4}}, "'ideal' is torque mode"),
         (
             {"controller": {"mode": "sampled", "period": 0.0015}},
             r"controller\.period 0\.0015 s in steps of simulation\.dt = 0\.001 s is 1\.5, not a",
