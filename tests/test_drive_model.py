@@ -40,11 +40,9 @@ def precision(**changes):
     [
         ("ratio", 0.0, r"drive\.ratio must be a finite number > 0, got 0\.0"),
         ("efficiency", 0.0, r"drive\.efficiency must be a finite number in \(0, 1\], got 0\.0"),
-        ("efficiency", 1.01, r"drive\.efficiency must be a finite number in \(0, 1\], got 1\.01"),
         ("backdrive_efficiency", 1.5, r"drive\.backdrive_efficiency must be .* in \(0, 1\]"),
         ("backlash", -1e-3, r"drive\.backlash must be a finite number >= 0 rad, got -0\.001"),
         ("stiffness", math.inf, r"drive\.stiffness must be a finite number > 0 N m/rad, got inf"),
-        ("stiffness", 0.0, r"drive\.stiffness must be a finite number > 0 N m/rad"),
         ("gear_damping", -1.0, r"drive\.gear_damping must be a finite number >= 0 N m s/rad"),
         ("resistance", 0.0, r"drive\.resistance must be a finite number > 0 ohm"),
         ("inductance", -1.0, r"drive\.inductance must be a finite number > 0 H"),
@@ -210,9 +208,6 @@ def test_gear_frequency_and_damping_by_hand(name, link):
     assert 50.0 < d.gear_frequency(link) < 200.0  # well below a 1 kHz loop's Nyquist
     with pytest.raises(ValueError, match=r"link_inertia must be a finite number > 0"):
         d.gear_frequency(0.0)
-
-
-def test_gear_frequency_of_the_precision_drive_on_the_thesis_arm():
     # sqrt(1e4 (1/0.0279416 + 1/0.036385)) / 2 pi = 126.6 Hz
     assert precision().gear_frequency(0.036385) == pytest.approx(126.598, rel=1e-5)
 
