@@ -328,12 +328,6 @@ def test_current_step_at_the_bus_voltage_is_the_exact_rl_response(i0, i_cmd, wm,
     assert di0 == pytest.approx((u - r * i0 - emf) / ell, rel=1e-15)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="reported to the lead: current_step decides saturated or not at the start of "
-    "the step only, so a step in which the bus voltage stops (or starts) saturating is not "
-    "exact: from saturation it follows the R-L circuit past the command",
-)
 @pytest.mark.parametrize(
     ("i0", "i_cmd", "wm"),
     [
@@ -342,6 +336,7 @@ def test_current_step_at_the_bus_voltage_is_the_exact_rl_response(i0, i_cmd, wm,
     ],
 )
 def test_current_step_across_the_saturation_boundary(i0, i_cmd, wm):
+    """A step in which the bus voltage starts or stops limiting the loop is still exact."""
     d = precision().params()
     one, _, _ = K.current_step(d, i0, i_cmd, wm, 1e-3)
     many, _ = _steps(d, i0, i_cmd, wm, 1e-8, 100_000)

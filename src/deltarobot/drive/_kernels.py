@@ -9,7 +9,9 @@ from __future__ import annotations
 
 import math
 
-from .._jit import njit_kernel
+import numpy as np
+
+from .._jit import njit, njit_kernel
 from .._layout import Layout
 
 #: the drive parameter vector (``Drive.params()``); table in docs/drive.md
@@ -112,15 +114,86 @@ def current_segment(d, current, i_cmd, wm):
     return (u - d[D_KE] * d[D_RATIO] * wm) / d[D_RESISTANCE], d[D_RESISTANCE] / d[D_INDUCTANCE], u
 
 
+#: fields of a current trajectory over one step (:func:`current_pieces`)
+P_A1, P_LAM1, P_U1, P_T1, P_I1, P_A2, P_LAM2, P_U2 = 0, 1, 2, 3, 4, 5, 6, 7
+N_PIECE = 8
+
+
 @njit_kernel
+def _loop_current_at_voltage(d, i_cmd, wm, u):
+    """The current at which the closed loop needs exactly the voltage ``u``."""
+    wc = 2.0 * math.pi * d[D_BANDWIDTH]
+    r, ell = d[D_RESISTANCE], d[D_INDUCTANCE]
+    return (u - d[D_KE] * d[D_RATIO] * wm - ell * wc * i_cmd) / (r - ell * wc)
+
+
+@njit_kernel
+def _reached(i0, a, target):
+    """Whether ``i(t) = a + (i0 - a) e^{-λt}`` passes ``target`` (strictly after t = 0)."""
+    return (target - a) * (i0 - a) > 0.0 and abs(target - a) < abs(i0 - a)
+
+
+@njit_kernel
+def current_pieces(d, current, i_cmd, wm, h, out):
+    """The current over ``[0, h]`` as at most two pieces of :func:`current_segment`'s
+    form, into ``out`` (N_PIECE,): piece 1 (``a1, λ1, u1``) from ``current`` until ``t1``
+    (``= h`` when the bus's limit is neither met nor left), then piece 2 (``a2, λ2, u2``)
+    from ``i1``: the loop saturates on its way to the command, or the R-L circuit at
+    ±voltage reaches the current at which the loop can take over again. Exact for a held
+    command and motor speed (the needed voltage is linear in the current along either
+    piece, so there is at most one switch)."""
+    a1, lam1, u1 = current_segment(d, current, i_cmd, wm)
+    vmax = d[D_VOLTAGE]
+    t1 = h
+    a2, lam2, u2 = a1, lam1, u1
+    switch = math.nan
+    if math.isnan(u1):  # the closed loop: may the bus run short on the way?
+        for u in (vmax, -vmax):
+            target = _loop_current_at_voltage(d, i_cmd, wm, u)
+            if _reached(current, a1, target):
+                switch, u2 = target, u
+    else:  # the R-L circuit at the bus voltage until the loop can follow again
+        target = _loop_current_at_voltage(d, i_cmd, wm, u1)
+        if _reached(current, a1, target):
+            switch, u2 = target, math.nan
+    if not math.isnan(switch):
+        t_switch = -math.log((switch - a1) / (current - a1)) / lam1
+        if t_switch < h:
+            t1 = t_switch
+            if math.isnan(u2):
+                a2, lam2 = i_cmd, 2.0 * math.pi * d[D_BANDWIDTH]
+            else:
+                a2 = (u2 - d[D_KE] * d[D_RATIO] * wm) / d[D_RESISTANCE]
+                lam2 = d[D_RESISTANCE] / d[D_INDUCTANCE]
+        else:
+            u2 = u1
+    out[P_A1], out[P_LAM1], out[P_U1], out[P_T1] = a1, lam1, u1, t1
+    out[P_I1] = a1 + (current - a1) * math.exp(-lam1 * t1)
+    out[P_A2], out[P_LAM2], out[P_U2] = a2, lam2, u2
+
+
+@njit_kernel
+def piece_current(pieces, current, t):
+    """The current ``t`` into the step of :func:`current_pieces` that started at ``current``."""
+    if t <= pieces[P_T1]:
+        a = pieces[P_A1]
+        return a + (current - a) * math.exp(-pieces[P_LAM1] * t)
+    a = pieces[P_A2]
+    return a + (pieces[P_I1] - a) * math.exp(-pieces[P_LAM2] * (t - pieces[P_T1]))
+
+
+@njit
 def current_step(d, current, i_cmd, wm, h):
-    """The current after ``h`` [s] of :func:`current_segment`, exactly. Returns
-    ``(current, di/dt at the start, u at the start)``."""
-    a, lam, u = current_segment(d, current, i_cmd, wm)
+    """The current after ``h`` [s] of the current loop at a held command and motor speed,
+    exactly (:func:`current_pieces`). Returns ``(current, di/dt at the start, u at the
+    start)``."""
+    pieces = np.empty(N_PIECE)
+    current_pieces(d, current, i_cmd, wm, h, pieces)
+    a, lam, u = pieces[P_A1], pieces[P_LAM1], pieces[P_U1]
     di_dt = lam * (a - current)
     if math.isnan(u):
         u = voltage_needed(d, current, di_dt, wm)
-    return a + (current - a) * math.exp(-lam * h), di_dt, u
+    return piece_current(pieces, current, h), di_dt, u
 
 
 @njit_kernel

@@ -30,11 +30,20 @@ from ..drive._kernels import (
     D_RATIO,
     D_RESISTANCE,
     D_VELOCITY_FILTER,
+    N_PIECE,
+    P_A1,
+    P_A2,
+    P_LAM1,
+    P_LAM2,
+    P_T1,
+    P_U1,
+    P_U2,
     current_command,
-    current_segment,
+    current_pieces,
     current_step,
     gear_torque,
     motor_acceleration,
+    piece_current,
     segment_integrals,
 )
 from ._stages import (
@@ -53,13 +62,16 @@ N_STATS = 5
 
 
 @njit_kernel
-def _account(d, a, lam, u_bus, i0, i1, w0, w1, h, stats):
-    """Add one substep's current and energies to ``stats`` (one joint), exactly for the
-    exponential current and with the motor speed linear from ``w0`` to ``w1``: copper
-    ``∫ R i²``, shaft work ``∫ k_t N ω i``, electrical ``∫ u i`` (``u = ±voltage`` when
-    the bus limits it, else ``R i + L di/dt + k_e N ω``)."""
-    integral, moment, squares = segment_integrals(a, lam, i0, h)
-    speed_current = w0 * integral + (w1 - w0) / h * moment
+def _account_piece(d, a, lam, u_bus, i0, t0, dt, w0, slope, stats):
+    """Add one exponential piece of the current (from ``i0`` at ``t0`` for ``dt`` into
+    the substep) to ``stats`` (one joint), exactly, with the motor speed ``w0 + slope t``:
+    copper ``∫ R i²``, shaft work ``∫ k_t N ω i``, electrical ``∫ u i`` (``u = ±voltage``
+    where the bus limits it, else ``R i + L di/dt + k_e N ω``). Returns the end current."""
+    if dt <= 0.0:
+        return i0
+    integral, moment, squares = segment_integrals(a, lam, i0, dt)
+    speed_current = (w0 + slope * t0) * integral + slope * moment
+    i1 = a + (i0 - a) * math.exp(-lam * dt)
     n = d[D_RATIO]
     copper = d[D_RESISTANCE] * squares
     stats[S_CURRENT_SQUARED] += squares
@@ -71,6 +83,19 @@ def _account(d, a, lam, u_bus, i0, i1, w0, w1, h, stats):
     else:
         stats[S_ELECTRICAL] += u_bus * integral
     stats[S_PEAK_CURRENT] = max(stats[S_PEAK_CURRENT], abs(i0), abs(i1))
+    return i1
+
+
+@njit_kernel
+def _account(d, pieces, i0, w0, w1, h, stats):
+    """:func:`_account_piece` for both pieces of a substep's current (``current_pieces``),
+    the motor speed linear from ``w0`` to ``w1``."""
+    slope = (w1 - w0) / h
+    t1 = pieces[P_T1]
+    a1, lam1, u1 = pieces[P_A1], pieces[P_LAM1], pieces[P_U1]
+    i1 = _account_piece(d, a1, lam1, u1, i0, 0.0, t1, w0, slope, stats)
+    a2, lam2, u2 = pieces[P_A2], pieces[P_LAM2], pieces[P_U2]
+    _account_piece(d, a2, lam2, u2, i1, t1, h - t1, w0, slope, stats)
 
 
 @njit
@@ -87,9 +112,7 @@ def run_drive(spec, out):
     y = np.empty(12)  # [q, q̇, q_m, ω]
     yt = np.empty(12)
     kb = np.zeros((4, 12))
-    seg_a = np.zeros(3)  # the current of each joint over a substep (current_segment)
-    seg_lam = np.zeros(3)
-    seg_u = np.zeros(3)
+    pieces = np.zeros((3, N_PIECE))  # each joint's current over a substep (current_pieces)
     i_cmd = np.zeros(3)
     i_start = np.zeros(3)
     i_end = np.zeros(3)
@@ -146,8 +169,8 @@ def run_drive(spec, out):
             for j in range(3):
                 i0 = xd[6 + j]
                 i_start[j] = i0
-                seg_a[j], seg_lam[j], seg_u[j] = current_segment(d, i0, i_cmd[j], xd[3 + j])
-                i_end[j] = seg_a[j] + (i0 - seg_a[j]) * math.exp(-seg_lam[j] * hs)
+                current_pieces(d, i0, i_cmd[j], xd[3 + j], hs, pieces[j])
+                i_end[j] = piece_current(pieces[j], i0, hs)
                 if sub == 0:
                     out.u[k, j] = current_step(d, i0, i_cmd[j], xd[3 + j], hs)[2]
             for stg in range(4):
@@ -164,8 +187,7 @@ def run_drive(spec, out):
                     for j in range(3):
                         out.p[k, j] = w.p[j]
                 for j in range(3):
-                    decay = math.exp(-seg_lam[j] * c)
-                    i_stage[j] = seg_a[j] + (i_start[j] - seg_a[j]) * decay
+                    i_stage[j] = piece_current(pieces[j], i_start[j], c)
                     tau_gear[j] = gear_torque(d, yt[j], yt[3 + j], yt[6 + j], yt[9 + j])
                     w.tau_stage[j] = tau_gear[j]
                 if k == n_steps:
@@ -182,10 +204,7 @@ def run_drive(spec, out):
             for i in range(12):
                 y[i] += hs / 6.0 * (kb[0, i] + 2.0 * kb[1, i] + 2.0 * kb[2, i] + kb[3, i])
             for j in range(3):
-                _account(
-                    d, seg_a[j], seg_lam[j], seg_u[j], i_start[j], i_end[j], xd[3 + j],
-                    y[9 + j], hs, out.stats[j],
-                )  # fmt: skip
+                _account(d, pieces[j], i_start[j], xd[3 + j], y[9 + j], hs, out.stats[j])
                 xd[6 + j] = i_end[j]
             for i in range(6):
                 xd[i] = y[6 + i]
