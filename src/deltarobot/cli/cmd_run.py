@@ -9,7 +9,7 @@ from typing import Any
 from .. import control
 from ..errors import ScenarioError
 from ..report.tables import metrics_rows, metrics_text, precision_claims, text_table
-from ..scenarios import builtin_names, load_scenario
+from ..scenarios import Scenario, builtin_names, load_scenario
 from ..sim import simulate
 from ._args import add_command
 from ._scenario import add_scenario_options, default_out, scenario_from_args
@@ -42,6 +42,8 @@ def _run(args: argparse.Namespace) -> int:
     for claim in precision_claims(result.metrics):
         mark = "holds" if claim.holds else "does not hold"
         print(f"  thesis claim: {claim.claim:38s} {mark:14s} {claim.measured}")
+    for line in drive_lines(result.metrics, sc):
+        print(line)
     info = result.info
     jit = ", first call: includes loading the compiled kernels" if info["loop_includes_jit"] else ""
     print(
@@ -139,3 +141,18 @@ def register(sub: Any) -> None:
 
     p = add_command(sub, "scenarios", _scenarios)
     p.add_argument("--show", metavar="NAME", help="print one scenario as TOML")
+
+
+def drive_lines(m: Any, scenario: Scenario) -> list[str]:
+    """What a run with the drive chain adds to its printout (nothing in torque mode)."""
+    if m.peak_current_A is None:
+        return []
+    d = scenario.drive
+    fmt = " ".join
+    return [
+        f"  drive {d.preset}: peak current {fmt(f'{v:.2f}' for v in m.peak_current_A)} A "
+        f"(peak rating {d.peak_current:g} A), RMS {fmt(f'{v:.2f}' for v in m.rms_current_A)} A "
+        f"(continuous rating {d.continuous_current:.3g} A)",
+        f"  energy: electrical {m.electrical_energy_J:.2f} J = copper {m.copper_loss_J:.2f} J "
+        f"+ shaft {m.shaft_work_J:.2f} J + magnetic {m.magnetic_energy_change_J:.2g} J",
+    ]

@@ -32,11 +32,11 @@ DRIVE = Layout(
     rotor_inertia        | kg m²     | J_m, rotor (and gear input), motor side
     motor_viscous        | N m s/rad | viscous friction of the motor, motor side
     motor_coulomb        | N m       | Coulomb friction of the motor, motor side
-    voltage              | V         | bus voltage: |u| <= voltage
-    peak_current         | A         | |i_cmd| <= peak_current
+    voltage              | V         | bus voltage: abs(u) <= voltage
+    peak_current         | A         | abs(i_cmd) <= peak_current
     continuous_current   | A         | thermal rating, compared with the RMS current
     current_bandwidth    | Hz        | bandwidth of the closed current loop (first order)
-    encoder_counts       | –         | encoder counts per motor revolution (0: exact angle)
+    encoder_counts       | –         | encoder counts per motor revolution (0: exact angle and rate)
     velocity_filter      | Hz        | cut-off of the rate estimate's low-pass (0: none)
     """,
 )

@@ -140,6 +140,11 @@ def run_settings(scenario: Scenario, timing: Timing) -> FloatArray:
     return run
 
 
+#: the largest ``ω h`` of a plant substep with the drive on: RK4 then shifts an undamped
+#: mode's frequency by (ωh)⁴/120 ≈ 0.3 % and damps it by ζ ≈ 0.002
+MAX_RATE_STEP = 0.8
+
+
 def drive_settings(
     scenario: Scenario, timing: Timing, plant_params: FloatArray, q0: FloatArray
 ) -> tuple[FloatArray, FloatArray, int]:
@@ -148,8 +153,8 @@ def drive_settings(
 
     The run starts at rest: the gear wound by the plant's gravity torque at ``q0`` (its
     deflection ``G / k`` beyond half the play) and the current that holds it. The
-    substeps keep ``ω h_s <= 0.5`` for the gear's mode ``ω = √(k (1/J_m' + 1/M_ii))``
-    at ``q0`` and for the motor's Coulomb and viscous rates.
+    substeps keep ``ω h_s <= MAX_RATE_STEP`` for the gear's mode
+    ``ω = √(k (1/J_m' + 1/M_ii))`` at ``q0`` and for the motor's Coulomb and viscous rates.
     """
     drive = getattr(scenario, "drive", None)
     if drive is None or drive.ideal:
@@ -174,7 +179,7 @@ def drive_settings(
         n * drive.motor_coulomb / (COULOMB_SMOOTHING * reflected),
         drive.motor_viscous / drive.rotor_inertia,
     ]
-    substeps = max(1, math.ceil(max(rates) * timing.step / 0.5))
+    substeps = max(1, math.ceil(max(rates) * timing.step / MAX_RATE_STEP))
     return d, xd0, substeps
 
 
