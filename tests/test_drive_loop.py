@@ -143,13 +143,24 @@ def test_the_batch_engine_runs_the_drive_as_simulate_does():
         )
 
 
-def test_paths_without_the_drive_say_so():
+def test_the_generic_path_runs_the_drive_as_the_compiled_one():
+    """A Python controller on the drive: the same drive kernels around it, the same run
+    (smooth switching, so that rounding does not flip the sign of a switching term)."""
     from tests.test_simulator import PythonController
 
-    python = dataclasses.replace(DRIVE, controller=PythonController(DRIVE.controller))
-    with pytest.raises(ScenarioError, match="compiled path"):
-        dr.simulate(python)
-    with pytest.raises(ScenarioError, match="compiled path"):
+    sc = short(DRIVE, duration=1.0).with_controller(
+        "anftsmc", switching={"kind": "tanh", "parameter": 0.02}
+    )
+    fast = dr.simulate(sc)
+    slow = dr.simulate(dataclasses.replace(sc, controller=PythonController(sc.controller)))
+    np.testing.assert_allclose(slow.q, fast.q, atol=1e-10)
+    np.testing.assert_allclose(slow.current, fast.current, atol=1e-7)
+    np.testing.assert_allclose(slow.voltage, fast.voltage, atol=1e-6)
+    assert slow.info["drive"]["electrical_J"] == pytest.approx(fast.info["drive"]["electrical_J"])
+
+
+def test_the_mujoco_plant_refuses_a_drive_for_now():
+    with pytest.raises(ScenarioError, match="not on MuJoCo"):
         dr.simulate(dataclasses.replace(DRIVE, plant=PlantKind.MUJOCO))
 
 

@@ -182,6 +182,16 @@ def piece_current(pieces, current, t):
     return a + (pieces[P_I1] - a) * math.exp(-pieces[P_LAM2] * (t - pieces[P_T1]))
 
 
+@njit_kernel
+def start_voltage(d, pieces, current, i_cmd, wm):
+    """The winding voltage [V] at the start of a step of :func:`current_pieces`: the bus
+    voltage where it limits the loop, else what the loop needs."""
+    u = pieces[P_U1]
+    if math.isnan(u):
+        u = voltage_needed(d, current, pieces[P_LAM1] * (pieces[P_A1] - current), wm)
+    return u
+
+
 @njit
 def current_step(d, current, i_cmd, wm, h):
     """The current after ``h`` [s] of the current loop at a held command and motor speed,
@@ -189,11 +199,8 @@ def current_step(d, current, i_cmd, wm, h):
     start)``."""
     pieces = np.empty(N_PIECE)
     current_pieces(d, current, i_cmd, wm, h, pieces)
-    a, lam, u = pieces[P_A1], pieces[P_LAM1], pieces[P_U1]
-    di_dt = lam * (a - current)
-    if math.isnan(u):
-        u = voltage_needed(d, current, di_dt, wm)
-    return piece_current(pieces, current, h), di_dt, u
+    di_dt = pieces[P_LAM1] * (pieces[P_A1] - current)
+    return piece_current(pieces, current, h), di_dt, start_voltage(d, pieces, current, i_cmd, wm)
 
 
 @njit_kernel

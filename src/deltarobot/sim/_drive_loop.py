@@ -17,6 +17,7 @@ motor speed taken linear across it.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -40,11 +41,11 @@ from ..drive._kernels import (
     P_U2,
     current_command,
     current_pieces,
-    current_step,
     gear_torque,
     motor_acceleration,
     piece_current,
     segment_integrals,
+    start_voltage,
 )
 from ._stages import (
     SING_TOL,
@@ -54,11 +55,13 @@ from ._stages import (
     plant_acceleration,
     seed_noise,
 )
-from .records import DIVERGED, new_scratch
+from .records import DIVERGED, FloatArray, new_scratch
 
 #: columns of ``Outputs.stats``, per joint
 S_PEAK_CURRENT, S_CURRENT_SQUARED, S_ELECTRICAL, S_COPPER, S_SHAFT = 0, 1, 2, 3, 4
 N_STATS = 5
+#: the stage times of RK4 as fractions of the (sub)step
+STAGE_FRACTION = (0.0, 0.5, 0.5, 1.0)
 
 
 @njit_kernel
@@ -98,122 +101,171 @@ def _account(d, pieces, i0, w0, w1, h, stats):
     _account_piece(d, a2, lam2, u2, i1, t1, h - t1, w0, slope, stats)
 
 
+class DriveState(NamedTuple):
+    """The drive's state and work arrays over one run (:func:`new_drive_state`)."""
+
+    xd: FloatArray  # (9,) [q_m, ω, i] per joint
+    i_cmd: FloatArray  # (3,) current command [A]
+    last_angle: FloatArray  # (3,) the encoder's previous reading [rad]
+    rate: FloatArray  # (3,) the rate estimate [rad/s]
+    reading: FloatArray  # (6,) what the drive measures
+    y: FloatArray  # (12,) [q, q̇, q_m, ω] over a substep
+    yt: FloatArray
+    kb: FloatArray  # (4, 12) RK4 slopes
+    pieces: FloatArray  # (3, N_PIECE) each joint's current over a substep
+    i_start: FloatArray
+    i_end: FloatArray
+    i_stage: FloatArray
+    tau_gear: FloatArray
+
+
+@njit
+def new_drive_state(spec):
+    """The :class:`DriveState` of ``spec`` at the start (the encoder read once)."""
+    xd = spec.xd0.copy()
+    last_angle = np.empty(3)
+    quantum = _encoder_quantum(spec.drive)
+    for j in range(3):
+        last_angle[j] = quantum * math.floor(xd[j] / quantum + 0.5) if quantum > 0.0 else xd[j]
+    z3 = np.zeros(3)
+    return DriveState(
+        xd, z3.copy(), last_angle, z3.copy(), np.zeros(6), np.zeros(12), np.zeros(12),
+        np.zeros((4, 12)), np.zeros((3, N_PIECE)), z3.copy(), z3.copy(), z3.copy(), z3.copy(),
+    )  # fmt: skip
+
+
+@njit_kernel
+def _encoder_quantum(d):
+    counts = d[D_ENCODER_COUNTS]
+    return 2.0 * math.pi / (counts * d[D_RATIO]) if counts > 0.0 else 0.0
+
+
+@njit_kernel
+def drive_measure(spec, w, ds, k):
+    """What the drive measures at control sample ``k // ratio`` into ``w.q``, ``w.dq``:
+    the motor encoder and the low-pass filtered difference of its angles (the exact motor
+    angle and rate with ``encoder_counts = 0``), through the sensor chain's noise and
+    delay."""
+    d = spec.drive
+    quantum = _encoder_quantum(d)
+    period = spec.ratio * spec.h
+    f_v = d[D_VELOCITY_FILTER]
+    alpha = 1.0 - math.exp(-2.0 * math.pi * f_v * period) if f_v > 0.0 else 1.0
+    xd = ds.xd
+    for j in range(3):
+        if quantum > 0.0:
+            angle = quantum * math.floor(xd[j] / quantum + 0.5)
+            ds.rate[j] += alpha * ((angle - ds.last_angle[j]) / period - ds.rate[j])
+            ds.last_angle[j] = angle
+            ds.reading[j] = angle
+            ds.reading[3 + j] = ds.rate[j]
+        else:  # an ideal sensor on the motor: its exact angle and rate
+            ds.reading[j] = xd[j]
+            ds.reading[3 + j] = xd[3 + j]
+    measure(spec, w, k, ds.reading)
+
+
+@njit_kernel
+def drive_command(spec, w, ds):
+    """The current command of each joint from the held torque command ``w.tau``."""
+    for j in range(3):
+        ds.i_cmd[j] = current_command(spec.drive, w.tau[j])
+
+
+@njit_kernel
+def drive_advance(spec, w, ds, x, k, out):
+    """Log step ``k`` (torque command, sliding variable, motor angle, current, voltage,
+    platform) and, before the last step, advance the link ``x[0:6]`` and the drive over
+    one loop step in ``spec.substeps`` substeps. Returns a loop status."""
+    d = spec.drive
+    n_sub = spec.substeps
+    hs = spec.h / n_sub
+    t = k * spec.h
+    xd, y, yt, kb, pieces = ds.xd, ds.y, ds.yt, ds.kb, ds.pieces
+    q, dq, acc = w.q, w.dq, w.acc
+    last = k == spec.n_steps
+    for j in range(3):
+        out.tau[k, j] = w.tau[j]
+        out.s[k, j] = w.s[j]
+        out.qm[k, j] = xd[j]
+        out.i[k, j] = xd[6 + j]
+    for i in range(6):
+        y[i] = x[i]
+        y[6 + i] = xd[i]
+    for sub in range(n_sub):
+        for j in range(3):
+            i0 = xd[6 + j]
+            ds.i_start[j] = i0
+            current_pieces(d, i0, ds.i_cmd[j], xd[3 + j], hs, pieces[j])
+            ds.i_end[j] = piece_current(pieces[j], i0, hs)
+            if sub == 0:
+                out.u[k, j] = start_voltage(d, pieces[j], i0, ds.i_cmd[j], xd[3 + j])
+        for stg in range(4):
+            c = STAGE_FRACTION[stg] * hs
+            for i in range(12):
+                yt[i] = y[i] if stg == 0 else y[i] + c * kb[stg - 1, i]
+            for j in range(3):
+                q[j] = yt[j]
+                dq[j] = yt[3 + j]
+            st = kinematic_state(spec.geom, q, dq, w.kin, w.p, w.jac, w.jdot, SING_TOL)
+            if st != 0:
+                return st
+            if sub == 0 and stg == 0:
+                for j in range(3):
+                    out.p[k, j] = w.p[j]
+                if last:
+                    return 0
+            for j in range(3):
+                ds.i_stage[j] = piece_current(pieces[j], ds.i_start[j], c)
+                ds.tau_gear[j] = gear_torque(d, yt[j], yt[3 + j], yt[6 + j], yt[9 + j])
+                w.tau_stage[j] = ds.tau_gear[j]
+            if not plant_acceleration(spec, w, t + sub * hs + c):
+                return DIVERGED
+            for j in range(3):
+                kb[stg, j] = yt[3 + j]
+                kb[stg, 3 + j] = acc[j]
+                kb[stg, 6 + j] = yt[9 + j]
+                kb[stg, 9 + j] = motor_acceleration(d, ds.i_stage[j], yt[9 + j], ds.tau_gear[j])
+        for i in range(12):
+            y[i] += hs / 6.0 * (kb[0, i] + 2.0 * kb[1, i] + 2.0 * kb[2, i] + kb[3, i])
+        for j in range(3):
+            _account(d, pieces[j], ds.i_start[j], xd[3 + j], y[9 + j], hs, out.stats[j])
+            xd[6 + j] = ds.i_end[j]
+        for i in range(6):
+            xd[i] = y[6 + i]
+    for i in range(6):
+        x[i] = y[i]
+    return 0 if finite_state(xd) else DIVERGED
+
+
 @njit
 def run_drive(spec, out):
     """Simulate one closed loop with its drive chain into ``out``; returns
     ``(status, last_good_step)`` as :func:`~deltarobot.sim._compiled.run_one`."""
     w = new_scratch(spec)
-    d = spec.drive
+    ds = new_drive_state(spec)
     h, n_steps, ratio, nz = spec.h, spec.n_steps, spec.ratio, spec.nz
-    n_sub = spec.substeps
-    hs = h / n_sub
     x = w.x
-    xd = spec.xd0.copy()  # [q_m, ω, i] per joint
-    y = np.empty(12)  # [q, q̇, q_m, ω]
-    yt = np.empty(12)
-    kb = np.zeros((4, 12))
-    pieces = np.zeros((3, N_PIECE))  # each joint's current over a substep (current_pieces)
-    i_cmd = np.zeros(3)
-    i_start = np.zeros(3)
-    i_end = np.zeros(3)
-    i_stage = np.zeros(3)
-    tau_gear = np.zeros(3)
-    reading = np.zeros(6)
-    last_angle = np.zeros(3)
-    rate = np.zeros(3)
-    q, dq, acc = w.q, w.dq, w.acc
-    ratio_n = d[D_RATIO]
-    counts = d[D_ENCODER_COUNTS]
-    quantum = 2.0 * math.pi / (counts * ratio_n) if counts > 0.0 else 0.0
-    period = ratio * h
-    f_v = d[D_VELOCITY_FILTER]
-    alpha = 1.0 - math.exp(-2.0 * math.pi * f_v * period) if f_v > 0.0 else 1.0
-    for j in range(3):
-        last_angle[j] = quantum * math.floor(xd[j] / quantum + 0.5) if quantum > 0.0 else xd[j]
-    stage_frac = (0.0, 0.5, 0.5, 1.0)
     seed_noise(spec)
     out.x[0, :] = x
     for k in range(n_steps + 1):
-        t = k * h
         if k % ratio == 0:
-            # what the drive measures: the motor encoder and the difference of its angles
-            for j in range(3):
-                if quantum > 0.0:
-                    angle = quantum * math.floor(xd[j] / quantum + 0.5)
-                    rate[j] += alpha * ((angle - last_angle[j]) / period - rate[j])
-                    last_angle[j] = angle
-                    reading[j] = angle
-                    reading[3 + j] = rate[j]
-                else:  # an ideal sensor on the motor: its exact angle and rate
-                    reading[j] = xd[j]
-                    reading[3 + j] = xd[3 + j]
-            measure(spec, w, k, reading)
+            drive_measure(spec, w, ds, k)
             for i in range(nz):
                 w.z[i] = x[6 + i]
-            st = controller_step(spec, w, t, 2 * k)
+            st = controller_step(spec, w, k * h, 2 * k)
             if st != 0:
                 return st, k
             for i in range(nz):
                 x[6 + i] += ratio * h * w.zdot[i]
-            for j in range(3):
-                i_cmd[j] = current_command(d, w.tau[j])
-        for j in range(3):
-            out.tau[k, j] = w.tau[j]
-            out.s[k, j] = w.s[j]
-            out.qm[k, j] = xd[j]
-            out.i[k, j] = xd[6 + j]
-        for i in range(6):
-            y[i] = x[i]
-            y[6 + i] = xd[i]
-        for sub in range(n_sub):
-            for j in range(3):
-                i0 = xd[6 + j]
-                i_start[j] = i0
-                current_pieces(d, i0, i_cmd[j], xd[3 + j], hs, pieces[j])
-                i_end[j] = piece_current(pieces[j], i0, hs)
-                if sub == 0:
-                    out.u[k, j] = current_step(d, i0, i_cmd[j], xd[3 + j], hs)[2]
-            for stg in range(4):
-                c = stage_frac[stg] * hs
-                for i in range(12):
-                    yt[i] = y[i] if stg == 0 else y[i] + c * kb[stg - 1, i]
-                for j in range(3):
-                    q[j] = yt[j]
-                    dq[j] = yt[3 + j]
-                st = kinematic_state(spec.geom, q, dq, w.kin, w.p, w.jac, w.jdot, SING_TOL)
-                if st != 0:
-                    return st, k
-                if sub == 0 and stg == 0:
-                    for j in range(3):
-                        out.p[k, j] = w.p[j]
-                for j in range(3):
-                    i_stage[j] = piece_current(pieces[j], i_start[j], c)
-                    tau_gear[j] = gear_torque(d, yt[j], yt[3 + j], yt[6 + j], yt[9 + j])
-                    w.tau_stage[j] = tau_gear[j]
-                if k == n_steps:
-                    break
-                if not plant_acceleration(spec, w, t + sub * hs + c):
-                    return DIVERGED, k
-                for j in range(3):
-                    kb[stg, j] = yt[3 + j]
-                    kb[stg, 3 + j] = acc[j]
-                    kb[stg, 6 + j] = yt[9 + j]
-                    kb[stg, 9 + j] = motor_acceleration(d, i_stage[j], yt[9 + j], tau_gear[j])
-            if k == n_steps:
-                break
-            for i in range(12):
-                y[i] += hs / 6.0 * (kb[0, i] + 2.0 * kb[1, i] + 2.0 * kb[2, i] + kb[3, i])
-            for j in range(3):
-                _account(d, pieces[j], i_start[j], xd[3 + j], y[9 + j], hs, out.stats[j])
-                xd[6 + j] = i_end[j]
-            for i in range(6):
-                xd[i] = y[6 + i]
+            drive_command(spec, w, ds)
+        st = drive_advance(spec, w, ds, x, k, out)
+        if st != 0:
+            return st, k
         if k == n_steps:
             break
-        for i in range(6):
-            x[i] = y[i]
         for i in range(x.shape[0]):
             out.x[k + 1, i] = x[i]
-        if not (finite_state(x) and finite_state(xd)):
+        if not finite_state(x):
             return DIVERGED, k + 1
     return 0, n_steps

@@ -9,6 +9,9 @@ call); the controller is called with ``(t, q, dq, ref, z, (M0, C0, G0))``.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -16,7 +19,8 @@ from .._kinematics_kernels import kinematic_state
 from ..control import Controller, ReferenceSample
 from ..dynamics._kernels import model_terms
 from . import _stages as C
-from .records import DIVERGED, LoopSpec, Outputs, new_scratch
+from ._drive_loop import drive_advance, drive_command, drive_measure, new_drive_state
+from .records import DIVERGED, LoopSpec, Outputs, has_drive, new_scratch
 
 FloatArray = NDArray[np.float64]
 
@@ -80,6 +84,9 @@ def run_generic(spec: LoopSpec, ctrl: Controller, out: Outputs) -> None:
         return np.concatenate([x[3:6], w.acc, zdot])
 
     C.seed_noise(spec)
+    if has_drive(spec):
+        _run_with_drive(spec, w, out, control, state)
+        return
     x = spec.x0.copy()
     out.x[0] = x
     held: FloatArray | None = None
@@ -100,6 +107,36 @@ def run_generic(spec: LoopSpec, ctrl: Controller, out: Outputs) -> None:
         k3 = derivative(t + h / 2, x + h / 2 * k2, 2 * k + 1, held)
         k4 = derivative(t + h, x + h * k3, 2 * k + 2, held)
         x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        out.x[k + 1] = x
+        if not C.finite_state(x):
+            raise LoopStopped(DIVERGED, k + 1)
+
+
+def _run_with_drive(
+    spec: LoopSpec,
+    w: Any,
+    out: Outputs,
+    control: Callable[[float, FloatArray, FloatArray, int, FloatArray], FloatArray],
+    state: dict[str, int],
+) -> None:
+    """The loop with the drive chain: the compiled path's drive kernels around the
+    Python controller ``control``."""
+    ds = new_drive_state(spec)
+    n, h, ratio = spec.n_steps, spec.h, spec.ratio
+    x = spec.x0.copy()
+    out.x[0] = x
+    for k in range(n + 1):
+        state["k"] = k
+        if k % ratio == 0:
+            drive_measure(spec, w, ds, k)
+            w.tau[:] = control(k * h, w.q.copy(), w.dq.copy(), 2 * k, x[6:].copy())
+            x[6:] += ratio * h * w.zdot
+            drive_command(spec, w, ds)
+        st = drive_advance(spec, w, ds, x, k, out)
+        if st:
+            raise LoopStopped(int(st), k)
+        if k == n:
+            break
         out.x[k + 1] = x
         if not C.finite_state(x):
             raise LoopStopped(DIVERGED, k + 1)

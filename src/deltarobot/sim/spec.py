@@ -59,14 +59,10 @@ def loop_path(scenario: Scenario) -> Path:
     """
     builtin = isinstance(scenario.controller, CompiledController)
     drive = getattr(scenario, "drive", None)
-    if (
-        drive is not None
-        and not drive.ideal
-        and not (builtin and scenario.plant is not PlantKind.MUJOCO)
-    ):
+    if drive is not None and not drive.ideal and scenario.plant is PlantKind.MUJOCO:
         raise ScenarioError(
-            "the drive chain ([drive]) runs on the compiled path for now: a built-in "
-            "controller on plant.model = 'rigid' or 'lumped'"
+            "the drive chain ([drive]) runs on the analytic plants for now "
+            "(plant.model = 'rigid' or 'lumped'), not on MuJoCo"
         )
     if scenario.plant is PlantKind.MUJOCO:
         if not builtin:
