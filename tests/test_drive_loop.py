@@ -159,9 +159,20 @@ def test_the_generic_path_runs_the_drive_as_the_compiled_one():
     assert slow.info["drive"]["electrical_J"] == pytest.approx(fast.info["drive"]["electrical_J"])
 
 
-def test_the_mujoco_plant_refuses_a_drive_for_now():
-    with pytest.raises(ScenarioError, match="not on MuJoCo"):
-        dr.simulate(dataclasses.replace(DRIVE, plant=PlantKind.MUJOCO))
+def test_the_mujoco_plant_with_the_drive_agrees_with_the_rigid_plant():
+    """The same drive beside MuJoCo (its gear torque applied to the hinges) and in the
+    rigid loop at the same step: the currents and energies agree closely, the tracking
+    (a chattering loop, so not sample by sample) within a quarter."""
+    pytest.importorskip("mujoco")
+    sc = short(DRIVE, duration=3.0, drive=dr.drive_preset("maxon-re40-gp42c"))
+    sc = sc.with_controller("csmc")
+    rigid = dr.simulate(dataclasses.replace(sc, dt=2.5e-4)).metrics
+    mujoco = dr.simulate(dataclasses.replace(sc, plant=PlantKind.MUJOCO)).metrics
+    np.testing.assert_allclose(mujoco.rms_current_A, rigid.rms_current_A, rtol=0.02)
+    assert mujoco.electrical_energy_J == pytest.approx(rigid.electrical_energy_J, rel=0.03)
+    np.testing.assert_allclose(mujoco.rms_joint_error_rad, rigid.rms_joint_error_rad, rtol=0.25)
+    balance = mujoco.copper_loss_J + mujoco.shaft_work_J + mujoco.magnetic_energy_change_J
+    assert mujoco.electrical_energy_J == pytest.approx(balance, rel=1e-3)
 
 
 def test_a_drive_run_folder_reads_back(tmp_path, drive_run):

@@ -238,6 +238,54 @@ def drive_advance(spec, w, ds, x, k, out):
     return 0 if finite_state(xd) else DIVERGED
 
 
+@njit_kernel
+def drive_motor_step(spec, ds, q, dq, k, out):
+    """For a stepping plant: log step ``k`` of the drive (motor angle, current, voltage)
+    and advance the motor and the current over one step while the link moves on at its
+    rate (``q + q̇ t``); ``ds.tau_gear`` gets the gear torque on the link, averaged over
+    the step with the RK4 weights (the plant holds it over its step). Returns a status."""
+    d = spec.drive
+    n_sub = spec.substeps
+    hs = spec.h / n_sub
+    xd, y, yt, kb, pieces = ds.xd, ds.y, ds.yt, ds.kb, ds.pieces
+    for j in range(3):
+        out.qm[k, j] = xd[j]
+        out.i[k, j] = xd[6 + j]
+        ds.tau_gear[j] = 0.0
+    for sub in range(n_sub):
+        for j in range(3):
+            i0 = xd[6 + j]
+            ds.i_start[j] = i0
+            current_pieces(d, i0, ds.i_cmd[j], xd[3 + j], hs, pieces[j])
+            ds.i_end[j] = piece_current(pieces[j], i0, hs)
+            if sub == 0:
+                out.u[k, j] = start_voltage(d, pieces[j], i0, ds.i_cmd[j], xd[3 + j])
+        if k == spec.n_steps:
+            return 0
+        for i in range(6):
+            y[i] = xd[i]
+        for stg in range(4):
+            c = STAGE_FRACTION[stg] * hs
+            weight = (1.0 if stg in (0, 3) else 2.0) / (6.0 * n_sub)
+            for i in range(6):
+                yt[i] = y[i] if stg == 0 else y[i] + c * kb[stg - 1, i]
+            for j in range(3):
+                tl = sub * hs + c
+                tau = gear_torque(d, q[j] + dq[j] * tl, dq[j], yt[j], yt[3 + j])
+                ds.tau_gear[j] += weight * tau
+                i_stage = piece_current(pieces[j], ds.i_start[j], c)
+                kb[stg, j] = yt[3 + j]
+                kb[stg, 3 + j] = motor_acceleration(d, i_stage, yt[3 + j], tau)
+        for i in range(6):
+            y[i] += hs / 6.0 * (kb[0, i] + 2.0 * kb[1, i] + 2.0 * kb[2, i] + kb[3, i])
+        for j in range(3):
+            _account(d, pieces[j], ds.i_start[j], xd[3 + j], y[3 + j], hs, out.stats[j])
+            xd[6 + j] = ds.i_end[j]
+        for i in range(6):
+            xd[i] = y[i]
+    return 0 if finite_state(xd) else DIVERGED
+
+
 @njit
 def run_drive(spec, out):
     """Simulate one closed loop with its drive chain into ``out``; returns

@@ -15,8 +15,18 @@ import numpy as np
 
 from ..dynamics.friction import friction_torque
 from . import _stages as C
+from ._drive_loop import drive_command, drive_measure, drive_motor_step, new_drive_state
 from ._generic import LoopStopped
-from .records import DIVERGED, R_DELAY, R_FRICTION, R_NOISE_Q, LoopSpec, Outputs, new_scratch
+from .records import (
+    DIVERGED,
+    R_DELAY,
+    R_FRICTION,
+    R_NOISE_Q,
+    LoopSpec,
+    Outputs,
+    has_drive,
+    new_scratch,
+)
 
 
 def run_stepping(spec: LoopSpec, plant: Any, out: Outputs) -> None:
@@ -38,12 +48,15 @@ def run_stepping(spec: LoopSpec, plant: Any, out: Outputs) -> None:
     C.seed_noise(spec)
     z = x[6:]
     td = np.empty(3)
+    drive = new_drive_state(spec) if has_drive(spec) else None
     current_payload = 0.0
     for k in range(n + 1):
         out.x[k] = x
         t = k * h
         if k % ratio == 0:
-            if measured:
+            if drive is not None:
+                drive_measure(spec, w, drive, k)
+            elif measured:
                 C.measure(spec, w, k, x)
             else:
                 w.q[:] = x[0:3]
@@ -53,6 +66,10 @@ def run_stepping(spec: LoopSpec, plant: Any, out: Outputs) -> None:
             if st != 0:
                 raise LoopStopped(int(st), k)
             z += ratio * h * w.zdot
+            if drive is not None:
+                drive_command(spec, w, drive)
+        if drive is not None and drive_motor_step(spec, drive, x[0:3], x[3:6], k, out):
+            raise LoopStopped(DIVERGED, k)
         out.tau[k] = w.tau
         out.s[k] = w.s
         out.p[k] = plant.platform_position()
@@ -63,7 +80,7 @@ def run_stepping(spec: LoopSpec, plant: Any, out: Outputs) -> None:
             current_payload = payload
             plant.set_payload(payload)
         C.disturbance(spec.dist, t, td)
-        td += w.tau
+        td += w.tau if drive is None else drive.tau_gear
         if has_friction:  # joint friction at the step's start, held like the torque
             friction_torque(friction, x[0:3], x[3:6], w.fr)
             td -= w.fr

@@ -58,12 +58,6 @@ def loop_path(scenario: Scenario) -> Path:
         A combination no path supports (a Python controller on the MuJoCo plant).
     """
     builtin = isinstance(scenario.controller, CompiledController)
-    drive = getattr(scenario, "drive", None)
-    if drive is not None and not drive.ideal and scenario.plant is PlantKind.MUJOCO:
-        raise ScenarioError(
-            "the drive chain ([drive]) runs on the analytic plants for now "
-            "(plant.model = 'rigid' or 'lumped'), not on MuJoCo"
-        )
     if scenario.plant is PlantKind.MUJOCO:
         if not builtin:
             raise ScenarioError(
@@ -152,8 +146,8 @@ def drive_settings(
     substeps keep ``ω h_s <= MAX_RATE_STEP`` for the gear's mode
     ``ω = √(k (1/J_m' + 1/M_ii))`` at ``q0`` and for the motor's Coulomb and viscous rates.
     """
-    drive = getattr(scenario, "drive", None)
-    if drive is None or drive.ideal:
+    drive = scenario.drive
+    if drive.ideal:
         return DRIVE.zeros(), np.zeros(9), 1
     d = drive.params()
     geom = scenario.robot.geometry()
