@@ -2,7 +2,8 @@
 
 Prints (does not assert):
 
-* the compiled loop, continuous and sampled control (best of 5, CPU time);
+* the compiled loop, continuous and sampled control (best of 5, CPU time), and on
+  ``thesis-circle-drive`` with the drive chain on beside the same scenario in torque mode;
 * ``simulate()`` end to end (the pre-run reference and checks, the loop, the result)
   beside the loop alone, both wall time on the same warm process;
 * the generic path with a controller written in plain Python;
@@ -30,7 +31,7 @@ import numpy as np
 import deltarobot as dr
 from deltarobot.scenarios import ControlMode
 from deltarobot.sim import _compiled as C
-from deltarobot.sim.records import new_outputs
+from deltarobot.sim.records import has_drive, new_outputs
 from deltarobot.sim.spec import build_spec, half_step_reference
 
 
@@ -46,9 +47,10 @@ def best(fn, repeat: int = 5, clock=time.process_time) -> float:
 def compiled(sc: dr.Scenario, clock=time.process_time) -> float:
     """The compiled loop alone [ms per simulated second]."""
     spec = build_spec(sc)
-    out = new_outputs(spec.n_steps, spec.nz)
-    C.run_one(spec, out)
-    return best(lambda: C.run_one(spec, out), clock=clock) / sc.duration * 1e3
+    out = new_outputs(spec.n_steps, spec.nz, drive=has_drive(spec))
+    loop = C.loop_kernel(spec)
+    loop(spec, out)
+    return best(lambda: loop(spec, out), clock=clock) / sc.duration * 1e3
 
 
 def end_to_end(sc: dr.Scenario) -> tuple[float, float]:
@@ -148,6 +150,13 @@ def main() -> None:
         ("compiled, continuous control", compiled(sc)),
         ("compiled, sampled at 1 kHz", compiled(dataclasses.replace(sc, mode=ControlMode.SAMPLED))),
     ]
+    drive = dr.load_scenario("thesis-circle-drive")
+    rows += [
+        ("thesis-circle-drive, drive chain on (maxon precision)", compiled(drive)),
+        ("thesis-circle-drive in torque mode (drive ideal)", compiled(
+            dataclasses.replace(drive, drive=dr.Drive())
+        )),
+    ]  # fmt: skip
     short = dataclasses.replace(sc, duration=1.0, controller=PythonANFTSMC(sc.controller))
     t0 = time.process_time()
     dr.simulate(short)

@@ -31,9 +31,10 @@ The loop returns a status (0 ok, a kinematics status of ``_kinematics_kernels``,
 
 from __future__ import annotations
 
+from typing import Any
+
 from .._jit import njit, njit_parallel, prange
 from .._kinematics_kernels import kinematic_state
-from ..drive._kernels import D_ACTIVE
 from ._drive_loop import run_drive
 from ._stages import (
     SING_TOL,
@@ -44,15 +45,14 @@ from ._stages import (
     plant_acceleration,
     seed_noise,
 )
-from .records import DIVERGED, LoopSpec, Outputs, new_scratch
+from .records import DIVERGED, LoopSpec, Outputs, has_drive, new_scratch
 
 
 @njit
 def run_one(spec, out):
-    """Simulate one closed loop into ``out`` (:class:`Outputs`); returns
-    ``(status, last_good_step)``."""
-    if spec.drive[D_ACTIVE] != 0.0:
-        return run_drive(spec, out)
+    """Simulate one closed loop in torque mode into ``out`` (:class:`Outputs`); returns
+    ``(status, last_good_step)``. (``_drive_loop.run_drive`` runs a loop with its drive
+    chain: a kernel of its own, compiled only when a drive is used.)"""
     w = new_scratch(spec)
     h = spec.h
     n_steps = spec.n_steps
@@ -145,15 +145,30 @@ def run_of(batch, b):
     )  # fmt: skip
 
 
+@njit
+def outputs_of(out, b):
+    """Run ``b``'s :class:`Outputs` in a batch's."""
+    return Outputs(
+        out.x[b], out.tau[b], out.s[b], out.p[b], out.i[b], out.u[b], out.qm[b], out.stats[b]
+    )
+
+
 @njit_parallel
 def run_batch(batch, out, status, last_step):
     """:func:`run_one` for every run of ``batch`` (per-run fields with a leading run
     axis, see ``records.PER_RUN``), in parallel; ``out`` likewise, status and last step
     (B,) int64."""
     for b in prange(batch.x0.shape[0]):
-        series = Outputs(
-            out.x[b], out.tau[b], out.s[b], out.p[b], out.i[b], out.u[b], out.qm[b], out.stats[b]
-        )
-        st, last = run_one(run_of(batch, b), series)
-        status[b] = st
-        last_step[b] = last
+        status[b], last_step[b] = run_one(run_of(batch, b), outputs_of(out, b))
+
+
+@njit_parallel
+def run_batch_drive(batch, out, status, last_step):
+    """:func:`run_batch` for a batch with the drive chain (``run_drive``)."""
+    for b in prange(batch.x0.shape[0]):
+        status[b], last_step[b] = run_drive(run_of(batch, b), outputs_of(out, b))
+
+
+def loop_kernel(spec: LoopSpec) -> Any:
+    """The compiled loop for one run of ``spec``: with its drive chain or in torque mode."""
+    return run_drive if has_drive(spec) else run_one

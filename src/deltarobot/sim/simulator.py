@@ -19,7 +19,13 @@ from numpy.typing import NDArray
 from ..drive._kernels import DRIVE
 from ..scenarios import PlantKind, Scenario
 from . import _compiled as C
-from ._drive_loop import S_COPPER, S_CURRENT_SQUARED, S_ELECTRICAL, S_PEAK_CURRENT, S_SHAFT
+from ._drive_loop import (
+    S_COPPER,
+    S_CURRENT_SQUARED,
+    S_ELECTRICAL,
+    S_PEAK_CURRENT,
+    S_SHAFT,
+)
 from ._generic import LoopStopped, run_generic
 from ._stepping import run_stepping
 from .records import LoopSpec, Outputs, has_drive, new_outputs
@@ -71,7 +77,7 @@ def run_spec(scenario: Scenario, spec: LoopSpec) -> Outputs:
     out = new_outputs(spec.n_steps, spec.nz, drive=has_drive(spec))
     try:
         if path is Path.COMPILED:
-            status, last = C.run_one(spec, out)
+            status, last = C.loop_kernel(spec)(spec, out)
             if status != 0:
                 raise LoopStopped(int(status), int(last))
         elif path is Path.GENERIC:
@@ -104,7 +110,8 @@ def simulate(scenario: Scenario) -> SimulationResult:
     start = time.perf_counter()
     reference = half_step_reference(scenario)
     spec = build_spec(scenario, reference)
-    kernel = C.controller_step if loop_path(scenario) is Path.STEPPING else C.run_one
+    stepping = loop_path(scenario) is Path.STEPPING
+    kernel = C.controller_step if stepping else C.loop_kernel(spec)
     # False under NUMBA_DISABLE_JIT, where the kernels are plain functions
     first_call = hasattr(kernel, "signatures") and not kernel.signatures
     loop_start = time.perf_counter()

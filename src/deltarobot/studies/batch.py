@@ -207,7 +207,7 @@ def run_jobs(jobs: Sequence[Job]) -> list[Outcome]:
     out = new_outputs(n, spec.nz, batch=b, drive=has_drive(spec))
     status = np.zeros(b, dtype=np.int64)
     last = np.zeros(b, dtype=np.int64)
-    C.run_batch(spec, out, status, last)
+    (C.run_batch_drive if has_drive(spec) else C.run_batch)(spec, out, status, last)
     t = ref.t[::2]
     q_ref = ref.q[::2]
     p_ref = ref.p[::2]
