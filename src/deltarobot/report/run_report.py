@@ -7,12 +7,21 @@ from pathlib import Path
 from .. import run_folder
 from ..scenarios import Scenario
 from ..sim.result import SimulationResult
-from . import figures
-from .tables import claims_table, markdown_table, metrics_rows, precision_claims
+from . import drive_figures, figures
+from .tables import (
+    claims_table,
+    drive_section,
+    markdown_table,
+    metrics_rows,
+    precision_claims,
+)
 
 
 def save_run(result: SimulationResult, scenario: Scenario, directory: str | Path) -> Path:
     """Write timeseries.csv, metrics.json, robot.json, scenario.toml, figures and report.md.
+
+    A run with a drive (``result.current`` set) adds ``drive_currents.png``,
+    ``drive_backlash.png`` and a drive section to the report.
 
     Returns the directory. Files are written whole or not at all (temporary + rename),
     so an interrupted run never leaves a half-written file behind.
@@ -20,6 +29,7 @@ def save_run(result: SimulationResult, scenario: Scenario, directory: str | Path
     out = result.save(directory)
     run_folder.write_text(out / run_folder.SCENARIO_FILE, scenario.to_toml())
     pngs = figures.run_figures(result, out)
+    pngs += drive_figures.drive_figures(result, scenario.drive, out)
     header, rows = metrics_rows({result.info.get("controller", "run"): result.metrics})
     lines = [
         f"# Run of scenario `{scenario.name}`",
@@ -42,6 +52,7 @@ def save_run(result: SimulationResult, scenario: Scenario, directory: str | Path
         "",
         claims_table(precision_claims(result.metrics)),
         "",
+        *drive_section(result.metrics, scenario.drive),
         "## Figures",
         "",
         *[f"![{p.stem}]({p.name})" for p in pngs],

@@ -6,6 +6,7 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
+from ..drive.model import Drive
 from ..metrics import Metrics
 from ..units import INCH
 
@@ -112,3 +113,95 @@ def claims_table(claims: list[Claim]) -> str:
     """Markdown table of claims with a verdict column."""
     rows = [[c.claim, c.measured, "holds" if c.holds else "**does not hold**"] for c in claims]
     return markdown_table(["thesis claim", "measured here", "verdict"], rows)
+
+
+@dataclass(frozen=True)
+class ThermalVerdict:
+    """The run's RMS current against the drive's continuous (thermal) rating."""
+
+    worst_joint: int  # 1-based
+    rms_A: float
+    continuous_A: float
+
+    @property
+    def sustainable(self) -> bool:
+        """True when every joint's RMS current is within the continuous rating."""
+        return self.rms_A <= self.continuous_A
+
+    def sentence(self) -> str:
+        """The verdict in plain words."""
+        ratio = self.rms_A / self.continuous_A
+        if self.sustainable:
+            return (
+                f"The RMS current ({self.rms_A:.3g} A, joint {self.worst_joint}, "
+                f"{100 * ratio:.0f} % of the {self.continuous_A:.3g} A continuous rating) is "
+                "within the rating: **the drive can sustain this cycle continuously.**"
+            )
+        return (
+            f"The RMS current ({self.rms_A:.3g} A, joint {self.worst_joint}, "
+            f"{100 * ratio:.0f} % of the {self.continuous_A:.3g} A continuous rating) is above "
+            "the rating: **the drive cannot sustain this cycle continuously** (the winding would "
+            "overheat if it were repeated)."
+        )
+
+
+def thermal_verdict(m: Metrics, continuous_current: float) -> ThermalVerdict:
+    """The worst joint's RMS current against ``continuous_current`` [A].
+
+    Raises
+    ------
+    ValueError
+        ``m`` has no drive metrics (a run in torque mode).
+    """
+    if m.rms_current_A is None:
+        raise ValueError("the metrics have no drive currents: the run was in torque mode")
+    worst = max(range(len(m.rms_current_A)), key=lambda j: m.rms_current_A[j])  # type: ignore[index]
+    return ThermalVerdict(worst + 1, float(m.rms_current_A[worst]), float(continuous_current))
+
+
+def drive_section(m: Metrics, drive: Drive) -> list[str]:
+    """The lines of a run report's drive section (``[]`` for a run in torque mode): the
+    preset, peak and RMS current against the ratings with the thermal verdict, and the
+    energy split electrical = copper + shaft + magnetic."""
+    if m.peak_current_A is None or m.rms_current_A is None or drive.ideal:
+        return []
+    verdict = thermal_verdict(m, drive.continuous_current)
+    peak = max(m.peak_current_A)
+    at_limit = peak >= drive.peak_current * (1 - 1e-9)
+    rows = [
+        [f"joint {j + 1}", f"{p:.3g}", f"{r:.3g}"]
+        for j, (p, r) in enumerate(zip(m.peak_current_A, m.rms_current_A, strict=True))
+    ]
+    electrical = float(m.electrical_energy_J or 0.0)
+    parts = [float(m.copper_loss_J or 0.0), float(m.shaft_work_J or 0.0)]
+    magnetic = float(m.magnetic_energy_change_J or 0.0)
+    residual = electrical - sum(parts) - magnetic
+    return [
+        "## The drive",
+        "",
+        f"Preset `{drive.preset}`: ratio {drive.ratio:g}, bus {drive.voltage:g} V, peak "
+        f"current {drive.peak_current:.3g} A, continuous current {drive.continuous_current:.3g} A, "
+        f"backlash {drive.backlash * 1e3:.3g} mrad, gear stiffness {drive.stiffness:.3g} N m/rad.",
+        "",
+        markdown_table(
+            [
+                "joint",
+                f"peak current [A] (rating {drive.peak_current:.3g})",
+                f"RMS current [A] (continuous {drive.continuous_current:.3g})",
+            ],
+            rows,
+        ),
+        "",
+        f"Peak current {peak:.3g} A: "
+        + (
+            "at the amplifier's peak rating (it limits the current)."
+            if at_limit
+            else f"{100 * peak / drive.peak_current:.0f} % of the peak rating."
+        ),
+        verdict.sentence(),
+        "",
+        f"Energy (integrated in the loop at its full rate): electrical {electrical:.4g} J = "
+        f"copper loss {parts[0]:.4g} J + shaft work {parts[1]:.4g} J + magnetic "
+        f"{magnetic:.2g} J (residual {residual:.2g} J).",
+        "",
+    ]
