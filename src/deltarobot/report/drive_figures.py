@@ -27,7 +27,7 @@ from .figures import JOINTS, _save
 MRAD = 1e3
 #: colours of the limits: the peak and the bus in red, the thermal rating in orange
 PEAK_STYLE = {"color": "tab:red", "ls": "--", "lw": 1.2, "zorder": 3}
-CONTINUOUS_STYLE = {"color": "tab:orange", "ls": (0, (1.5, 1.5)), "lw": 1.6, "zorder": 3}
+CONTINUOUS_STYLE = {"color": "tab:orange", "ls": "-.", "lw": 1.4, "zorder": 3}
 PLAY_COLOUR = "tab:orange"
 #: the motor-against-link panel's window [s], centred on a reversal of the gear
 ZOOM_WINDOW_S = 0.02
@@ -83,13 +83,13 @@ def currents_figure(result: SimulationResult, drive: Drive) -> Figure:
                 sign * drive.peak_current,
                 gid="peak_current",
                 label=f"±peak {drive.peak_current:.3g} A" if sign > 0 else None,
-                **PEAK_STYLE,  # type: ignore[arg-type]
+                **PEAK_STYLE,
             )
             ax_i.axhline(
                 sign * drive.continuous_current,
                 gid="continuous_current",
                 label=f"±continuous {drive.continuous_current:.3g} A" if sign > 0 else None,
-                **CONTINUOUS_STYLE,  # type: ignore[arg-type]
+                **CONTINUOUS_STYLE,
             )
         verdict = "above" if rms[j] > drive.continuous_current else "within"
         ax_i.set_title(f"{JOINTS[j]}: RMS {rms[j]:.2f} A, {verdict} continuous", fontsize=10)
@@ -100,7 +100,7 @@ def currents_figure(result: SimulationResult, drive: Drive) -> Figure:
                 sign * drive.voltage,
                 gid="bus_voltage",
                 label=f"±bus {drive.voltage:.3g} V" if sign > 0 else None,
-                **PEAK_STYLE,  # type: ignore[arg-type]
+                **PEAK_STYLE,
             )
         ax_u.set_ylim(-1.12 * drive.voltage, 1.12 * drive.voltage)
         ax_u.set_xlabel("time [s]")
@@ -168,7 +168,7 @@ def backlash_figure(
         for sign in (1, -1):
             ax_z.plot(
                 [lo, hi], [lo + sign * half, hi + sign * half], gid="backlash",
-                label="q_m = q ± b/2" if sign > 0 else None, **PEAK_STYLE,  # type: ignore[arg-type]
+                label="q_m = q ± b/2" if sign > 0 else None, **PEAK_STYLE,
             )  # fmt: skip
         ax_z.plot(link, (motor[zoom, j] - q0) * MRAD, color="tab:blue", lw=1.0, marker=".", ms=2)
         ax_z.set_title(f"t = {t[zoom][0]:.3f}–{t[zoom][-1]:.3f} s", fontsize=8)
