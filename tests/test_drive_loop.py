@@ -8,7 +8,6 @@ import scipy.linalg
 
 import deltarobot as dr
 from deltarobot.dynamics.rigid import RigidModel
-from deltarobot.errors import ScenarioError
 from deltarobot.scenarios import PlantKind
 from deltarobot.studies.batch import Job, run_jobs
 
