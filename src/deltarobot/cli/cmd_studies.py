@@ -24,7 +24,9 @@ def _common(p: argparse.ArgumentParser, *, vary: bool = True, resume: bool = Tru
             "--vary",
             "KEY=SPREAD",
             help="an uncertain parameter, KEY=X (the key's default spread) or KEY=A:B "
-            f"(uniform); keys: {vary_help()}; repeat for several (see docs/studies.md)",
+            f"(uniform); keys: {vary_help()}; integer keys draw whole numbers; drive_*, "
+            "encoder_counts and current_bandwidth need a scenario with a [drive]; repeat "
+            "for several (see docs/studies.md)",
         )
     p.add_argument("--out", metavar="DIR", help="study folder (default: a new one under runs/)")
     if resume:
@@ -141,7 +143,13 @@ def _print_metrics(summary: list[dict[str, Any]]) -> None:
 
     rows = []
     by_metric = {e["metric"]: e for e in summary}
-    for e in (by_metric[m] for m in shown if m in by_metric):
+    # the drive's, where the runs have them
+    drive = [
+        m
+        for m in ("rms_current_A", "peak_current_A", "copper_loss_J", "electrical_energy_J")
+        if m in by_metric and by_metric[m]["n"]
+    ]
+    for e in (by_metric[m] for m in (*shown, *drive) if m in by_metric):
         scale, name = unit(e["metric"])
         rows.append(
             [e["metric"], name]

@@ -26,6 +26,7 @@ from ..scenarios import ControlMode, Scenario
 from ..sim.simulator import disturbance_table
 from .errors import StudyError
 from .vary import (
+    DRIVE_KEYS,
     KEYS,
     VARY_KEYS,
     Form,
@@ -39,6 +40,7 @@ from .vary import (
 )
 
 __all__ = [
+    "DRIVE_KEYS",
     "KEYS",
     "VARY_KEYS",
     "Form",
@@ -92,14 +94,15 @@ def _stream(study_seed: int, index: int, stream: int) -> np.random.Generator:
 class Sample:
     """One run's sampled parameters and the scenario they make.
 
-    ``values`` are the results' parameter columns; ``scenario`` carries all of them
-    (masses, payload, friction, disturbance amplitude and phase offsets, initial error,
-    sensor noise and its seed), so a run's scenario file reproduces it.
+    ``values`` are the results' parameter columns (whole numbers for the integer keys);
+    ``scenario`` carries all of them (masses, payload, friction, disturbance amplitude and
+    phase offsets, initial error, sensor noise and its seed, delay, drive), so a run's
+    scenario file reproduces it.
     """
 
     index: int
     seed: int
-    values: dict[str, float]
+    values: dict[str, float | int]
     scenario: Scenario
 
 
@@ -144,14 +147,23 @@ def check_specs(base: Scenario, specs: Sequence[VarySpec]) -> None:
     Raises
     ------
     StudyError
-        Sensor noise on a continuous controller, or a relative disturbance spread on a
-        scenario without disturbance.
+        Sensor noise or delay on a continuous controller, a drive key on a scenario
+        without a drive (``[drive] preset = "ideal"``), or a relative disturbance spread
+        on a scenario without disturbance.
     """
     keys = {s.key: s for s in specs}
-    noise = [k for k in ("noise_q", "noise_dq") if k in keys]
-    if noise and base.mode is not ControlMode.SAMPLED:
+    drive = [k for k in DRIVE_KEYS if k in keys]
+    if drive and base.drive.ideal:
         raise StudyError(
-            f"--vary {noise[0]}: sensor noise acts on a sampled controller, but scenario "
+            f"--vary {drive[0]}: scenario {base.name!r} has no drive (its [drive] preset is "
+            "'ideal', torque mode), so there is no drive parameter to vary; use a scenario "
+            "with a [drive] section such as thesis-circle-drive, or set drive.preset"
+        )
+    sampled = [k for k in ("noise_q", "noise_dq", "delay_cycles") if k in keys]
+    if sampled and base.mode is not ControlMode.SAMPLED:
+        what = "measurement delay" if sampled[0] == "delay_cycles" else "sensor noise"
+        raise StudyError(
+            f"--vary {sampled[0]}: {what} acts on a sampled controller, but scenario "
             f"{base.name!r} runs its controller in {base.mode.value!r} mode; use a sampled "
             "scenario such as thesis-circle-digital (controller.mode = 'sampled')"
         )
@@ -165,6 +177,8 @@ def check_specs(base: Scenario, specs: Sequence[VarySpec]) -> None:
 
 
 def _draw(spec: VarySpec, nominal: float, rng: np.random.Generator, size: int | None) -> Any:
+    if KEYS[spec.key].integer:
+        return _draw_whole(spec, rng)
     if spec.form is Form.UNIFORM:
         return rng.uniform(spec.low, spec.high, size)
     x = spec.spread
@@ -179,6 +193,35 @@ def _draw(spec: VarySpec, nominal: float, rng: np.random.Generator, size: int | 
     return np.full(size, x) if size is not None else x
 
 
+def _draw_whole(spec: VarySpec, rng: np.random.Generator) -> int:
+    """A whole number: U{A, …, B}, U{0, …, X} (zero-to) or exactly X (fixed)."""
+    if spec.form is Form.UNIFORM:
+        return int(rng.integers(round(spec.low), round(spec.high), endpoint=True))
+    if spec.form is Form.ZERO_TO:
+        return int(rng.integers(0, round(spec.spread), endpoint=True))
+    if spec.form is Form.FIXED:
+        return round(spec.spread)
+    raise StudyError(f"--vary {spec.key}: {spec.form.value!r} cannot draw whole numbers")
+
+
+#: relative drive keys: the field of ``Drive`` each scales
+_DRIVE_FACTORS = {"drive_stiffness": "stiffness", "current_bandwidth": "current_bandwidth"}
+
+
+def _drive_change(base: Scenario, drive: Any, spec: VarySpec, rng: np.random.Generator) -> Any:
+    """``drive`` (the run's drive so far) with ``spec``'s key drawn, and the drawn value."""
+    key = spec.key
+    if key in _DRIVE_FACTORS:
+        field = _DRIVE_FACTORS[key]
+        factor = float(_draw(spec, 1.0, rng, None))
+        return drive.replace(**{field: getattr(base.drive, field) * factor}), factor
+    if key == "drive_backlash":
+        v = float(_draw(spec, base.drive.backlash, rng, None))
+        return drive.replace(backlash=v), v
+    counts = int(_draw(spec, base.drive.encoder_counts, rng, None))  # encoder_counts
+    return drive.replace(encoder_counts=counts), counts
+
+
 def sample(base: Scenario, specs: Sequence[VarySpec], study_seed: int, index: int) -> Sample:
     """Run ``index`` of a study on ``base``: its seed, parameters and scenario.
 
@@ -191,7 +234,7 @@ def sample(base: Scenario, specs: Sequence[VarySpec], study_seed: int, index: in
     """
     seed = run_seed(study_seed, index)
     check_specs(base, specs)
-    values: dict[str, float] = {}
+    values: dict[str, float | int] = {}
     # the fields of ``base`` that this run changes
     changes: dict[str, Any] = {"name": f"{base.name}-run{index}"}
 
@@ -225,6 +268,14 @@ def sample(base: Scenario, specs: Sequence[VarySpec], study_seed: int, index: in
             changes["initial_error"] = tuple(
                 e + float(o) for e, o in zip(base.initial_error, offset, strict=True)
             )
+        elif key in DRIVE_KEYS:
+            changes["drive"], values[key] = _drive_change(base, current("drive"), spec, rng)
+        elif key == "delay_cycles":
+            cycles = int(_draw(spec, 0.0, rng, None))
+            changes["sensor"] = dataclasses.replace(
+                current("sensor"), delay=cycles * base.control_period
+            )
+            values[key] = cycles
         elif key == "coulomb_friction":
             base_friction = base.friction or Friction()
             v = float(_draw(spec, base_friction.coulomb, rng, None))

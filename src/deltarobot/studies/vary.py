@@ -29,7 +29,22 @@ key                    unit     ``X`` means
 ``noise_dq``           rad/s    the same on the rates
 ``coulomb_friction``   N m      the plant's Coulomb friction U(0, X) at every joint,
                                 unknown to the controller (``[friction] coulomb``)
+``drive_stiffness``    factor   the gear stiffness × U(1 - X, 1 + X) (X < 1); A:B the
+                                factor in [A, B] (``[drive] stiffness``)
+``drive_backlash``     rad      the gear's total play U(0, X), link side; A:B
+                                U(A, B) (``[drive] backlash``; 1 arcmin = pi/10800)
+``delay_cycles``       cycles   integer: measurement delay U{0, …, X} control periods;
+                                A:B U{A, …, B} (``[sensor] delay`` = cycles × period)
+``encoder_counts``     counts   integer: exactly X counts per motor revolution; A:B
+                                U{A, …, B} (``[drive] encoder_counts``; 0 exact)
+``current_bandwidth``  factor   the current loop's bandwidth × U(1 - X, 1 + X) (X < 1);
+                                A:B the factor in [A, B] (``[drive] current_bandwidth``)
 =====================  =======  ====================================================
+
+The ``drive_*``, ``encoder_counts`` and ``current_bandwidth`` keys change the scenario's
+``[drive]`` and need a real drive (not ``preset = "ideal"``); ``delay_cycles`` needs a
+sampled controller. Integer keys draw whole numbers, each value of the range equally
+likely, and their bounds must be whole numbers.
 
 The drawing of the values is :mod:`.sampling`'s.
 """
@@ -68,6 +83,8 @@ class VaryKey:
     form: Form
     lower: str  # what a range A:B allows: "positive", "nonnegative" or "any"
     spread_below_one: bool = False  # a relative X must be < 1 (else <= 1)
+    integer: bool = False  # draws whole numbers; X, A and B must be whole
+    drive: bool = False  # changes the scenario's [drive]: needs a real drive
 
 
 #: The keys ``--vary`` accepts, in the order of the results' columns.
@@ -84,8 +101,18 @@ KEYS: dict[str, VaryKey] = {
         VaryKey("noise_q", 7, "rad", Form.FIXED, "nonnegative"),
         VaryKey("noise_dq", 8, "rad/s", Form.FIXED, "nonnegative"),
         VaryKey("coulomb_friction", 9, "N m", Form.ZERO_TO, "nonnegative"),
+        VaryKey("drive_stiffness", 10, "factor", Form.RELATIVE, "positive", True, drive=True),
+        VaryKey("drive_backlash", 11, "rad", Form.ZERO_TO, "nonnegative", drive=True),
+        VaryKey("delay_cycles", 12, "cycles", Form.ZERO_TO, "nonnegative", integer=True),
+        VaryKey(
+            "encoder_counts", 13, "counts", Form.FIXED, "nonnegative", integer=True, drive=True
+        ),
+        VaryKey("current_bandwidth", 14, "factor", Form.RELATIVE, "positive", True, drive=True),
     )
 }
+
+#: the keys that change the scenario's ``[drive]``
+DRIVE_KEYS: tuple[str, ...] = tuple(k for k, v in KEYS.items() if v.drive)
 
 VARY_KEYS: tuple[str, ...] = tuple(KEYS)
 
@@ -103,9 +130,14 @@ class VarySpec:
     @property
     def text(self) -> str:
         """The option as a user would write it."""
+        num = _whole if KEYS[self.key].integer else repr
         if self.form is Form.UNIFORM:
-            return f"{self.key}={self.low!r}:{self.high!r}"
-        return f"{self.key}={self.spread!r}"
+            return f"{self.key}={num(self.low)}:{num(self.high)}"
+        return f"{self.key}={num(self.spread)}"
+
+
+def _whole(value: float) -> str:
+    return str(int(value))
 
 
 _OPS = {ast.Mult: operator.mul, ast.Div: operator.truediv}
@@ -187,12 +219,16 @@ def _parse_one(info: VaryKey, value: str) -> VarySpec:
         ):
             need = "> 0" if info.lower == "positive" else ">= 0"
             raise StudyError(f"--vary {key}={value}: values of {key} must be {need} {info.unit}")
+        if info.integer:
+            _check_whole(info, value, low, high)
         return VarySpec(key, Form.UNIFORM, low=low, high=high)
     if len(parts) != 1 or not value:
         raise StudyError(f"--vary {key}={value!r}: expected X or A:B ({info.unit})")
     x = parse_number(value, f"--vary {key}")
     if x < 0:
         raise StudyError(f"--vary {key}={value}: the spread X must be >= 0, got {x:g}")
+    if info.integer:
+        _check_whole(info, value, x)
     if info.form is Form.RELATIVE and (x >= 1.0 if info.spread_below_one else x > 1.0):
         bound, keep = ("< 1", "> 0") if info.spread_below_one else ("<= 1", ">= 0")
         raise StudyError(
@@ -200,6 +236,14 @@ def _parse_one(info: VaryKey, value: str) -> VarySpec:
             f"1 ± X must stay {keep}); use a range A:B for other values"
         )
     return VarySpec(key, info.form, spread=x)
+
+
+def _check_whole(info: VaryKey, value: str, *numbers: float) -> None:
+    if any(v != math.floor(v) or abs(v) > 2**53 for v in numbers):
+        raise StudyError(
+            f"--vary {info.name}={value}: {info.name} takes whole numbers of {info.unit} "
+            "(X, or a range A:B of whole numbers)"
+        )
 
 
 def describe(specs: Sequence[VarySpec]) -> list[dict[str, Any]]:
@@ -213,5 +257,5 @@ def spec_texts(specs: Sequence[VarySpec]) -> list[str]:
 
 
 def vary_help() -> str:
-    """One-line summary of the keys for the CLI's help."""
-    return ", ".join(f"{k} [{v.unit}]" for k, v in KEYS.items())
+    """One-line summary of the keys for the CLI's help (integer keys marked)."""
+    return ", ".join(f"{k} [{'integer ' if v.integer else ''}{v.unit}]" for k, v in KEYS.items())
