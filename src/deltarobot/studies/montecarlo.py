@@ -27,7 +27,7 @@ from . import store as _store
 from .backends import Backend
 from .batch import DEFAULT_CHUNK
 from .errors import StudyError
-from .plans import METRIC_COLUMNS, MonteCarloPlan, Plan
+from .plans import METRIC_COLUMNS, MonteCarloPlan, Plan, metric_columns
 from .runner import Progress, run_study
 from .sampling import VarySpec, parse_vary, spec_texts
 
@@ -117,7 +117,8 @@ def summarise(
             vals = np.asarray([v for v, _ in pairs])
             worst = max(pairs, key=lambda p: p[0] if not math.isnan(p[0]) else -math.inf)
             entry["mean"] = float(np.mean(vals))
-            entry["std"] = float(np.std(vals))
+            with np.errstate(invalid="ignore"):  # inf values (never converged): nan
+                entry["std"] = float(np.std(vals))
             entry["min"] = float(np.min(vals))
             for q in PERCENTILES:
                 entry[f"p{q}"] = float(np.percentile(vals, q)) if finite.size else math.nan
@@ -136,17 +137,19 @@ def _is_num(v: Any) -> bool:
 
 
 def rank_worst(
-    rows: Sequence[Mapping[str, Any]], by: str = "rms_joint_error_rad", k: int = 5
+    rows: Sequence[Mapping[str, Any]],
+    by: str = "rms_joint_error_rad",
+    k: int = 5,
+    metrics: Sequence[str] = METRIC_COLUMNS,
 ) -> list[int]:
     """Indices of the ``k`` worst runs: diverged ones first (earliest first), then by ``by``.
 
     Raises
     ------
     StudyError
-        ``by`` is not a metric column.
+        ``by`` is not one of the ``metrics`` columns.
     """
-    if by not in METRIC_COLUMNS:
-        raise StudyError(f"--rank-by {by!r} is not a metric; choose one of {METRIC_COLUMNS}")
+    _check_rank_by(by, metrics)
     failed = sorted(
         (r for r in rows if r["status"] == "diverged"),
         key=lambda r: (float(r["stopped_at_s"]), int(r["index"])),
@@ -156,6 +159,11 @@ def rank_worst(
         key=lambda r: (-float(r[by]), int(r["index"])),
     )
     return [int(r["index"]) for r in [*failed, *ok][: max(0, k)]]
+
+
+def _check_rank_by(by: str, metrics: Sequence[str]) -> None:
+    if by not in metrics:
+        raise StudyError(f"--rank-by {by!r} is not a metric; choose one of {list(metrics)}")
 
 
 def save_scenarios(
@@ -316,9 +324,9 @@ def run_montecarlo(
         ``resume``; ``resume`` of a different study.
     """
     specs = _specs(vary)
-    if rank_by not in METRIC_COLUMNS:
-        raise StudyError(f"--rank-by {rank_by!r} is not a metric; choose one of {METRIC_COLUMNS}")
     plan = MonteCarloPlan(base, specs, int(seed), n)
+    metrics = metric_columns(plan)  # with the drive's when the scenario has one
+    _check_rank_by(rank_by, metrics)
     folder = Path(out)
     rows, prog = run_study(
         plan,
@@ -330,10 +338,11 @@ def run_montecarlo(
         chunk=chunk,
         progress=progress,
     )
-    summary = summarise(rows)
+    summary = summarise(rows, metrics)
     write_summary(summary, folder / "summary.csv")
     by_index = {int(r["index"]): r for r in rows}
-    worst_paths = save_scenarios(plan, by_index, rank_worst(rows, rank_by, worst), folder / "worst")
+    ranked = rank_worst(rows, rank_by, worst, metrics)
+    worst_paths = save_scenarios(plan, by_index, ranked, folder / "worst")
     figs: list[Path] = []
     if figures:
         figs = draw_figures(rows, folder / "figures")

@@ -21,7 +21,8 @@ from ..control import CompiledController
 from ..errors import DeltaRobotError
 from ..metrics import Metrics
 from ..scenarios import Scenario
-from .batch import Job, Outcome, check_batchable, run_jobs
+from ..sim.spec import build_spec
+from .batch import Job, Outcome, check_batchable, run_jobs, shared_reference
 from .errors import StudyError
 from .gains import check_keys, scenario_with_gains
 from .sampling import VarySpec, check_specs, parameter_columns, sample
@@ -56,13 +57,62 @@ METRIC_COLUMNS = [
 ]
 
 
-def metric_values(m: Metrics | None) -> dict[str, float]:
+_DRIVE_LISTS = {"peak_current_A": ("1", "2", "3"), "rms_current_A": ("1", "2", "3")}
+_DRIVE_SCALARS = ("electrical_energy_J", "copper_loss_J", "shaft_work_J")
+
+#: the drive's metric columns, after :data:`METRIC_COLUMNS` in a study of a scenario with
+#: a drive (docs/drive.md): per joint, the energies over the run, and the largest peak and
+#: RMS currents over the joints
+DRIVE_METRIC_COLUMNS = [
+    *(f"{name}_{suffix}" for name, suffixes in _DRIVE_LISTS.items() for suffix in suffixes),
+    *_DRIVE_SCALARS,
+    *_DRIVE_LISTS,
+]
+
+
+def has_drive(plan: Plan) -> bool:
+    """Whether ``plan``'s scenario has a real drive (its results gain the drive's columns)."""
+    base = getattr(plan, "base", None)
+    return isinstance(base, Scenario) and not base.drive.ideal
+
+
+def metric_columns(plan: Plan) -> list[str]:
+    """The metric columns of ``plan``'s results: :data:`METRIC_COLUMNS`, then the drive's
+    (:data:`DRIVE_METRIC_COLUMNS`) when its scenario has a drive."""
+    return [*METRIC_COLUMNS, *(DRIVE_METRIC_COLUMNS if has_drive(plan) else ())]
+
+
+def metric_values(m: Metrics | None, drive: bool = False) -> dict[str, float]:
     """A run's metrics as the results' columns (``nan`` for a run without metrics).
 
     The summaries are the RMS over the joints of the per-joint RMS errors (the RMS of
     all three joint errors together), the largest per-joint maximum error and the
-    largest per-joint peak torques (whole run, and over the steady window).
+    largest per-joint peak torques (whole run, and over the steady window). With
+    ``drive``, the drive's columns follow (``nan`` where ``m`` has no drive metrics).
     """
+    out = _base_values(m)
+    if drive:
+        out.update(_drive_values(m))
+    return out
+
+
+def _drive_values(m: Metrics | None) -> dict[str, float]:
+    if m is None or m.peak_current_A is None or m.rms_current_A is None:
+        return dict.fromkeys(DRIVE_METRIC_COLUMNS, math.nan)
+    out: dict[str, float] = {}
+    for name, suffixes in _DRIVE_LISTS.items():
+        values: list[float] = getattr(m, name)
+        for value, suffix in zip(values, suffixes, strict=True):
+            out[f"{name}_{suffix}"] = float(value)
+    for name in _DRIVE_SCALARS:
+        value = getattr(m, name)
+        out[name] = math.nan if value is None else float(value)
+    for name in _DRIVE_LISTS:
+        out[name] = float(max(getattr(m, name)))
+    return out
+
+
+def _base_values(m: Metrics | None) -> dict[str, float]:
     if m is None:
         return dict.fromkeys(METRIC_COLUMNS, math.nan)
     out: dict[str, float] = {}
@@ -109,8 +159,8 @@ class Plan(Protocol):
 
 
 def columns(plan: Plan) -> list[str]:
-    """The results' columns of ``plan``."""
-    return [*BASE_COLUMNS, *plan.param_columns, *METRIC_COLUMNS]
+    """The results' columns of ``plan`` (the drive's metrics last, if it has a drive)."""
+    return [*BASE_COLUMNS, *plan.param_columns, *metric_columns(plan)]
 
 
 @dataclass(frozen=True)
@@ -222,7 +272,7 @@ class GainPlan:
         return Prepared(index, s.seed, params, Job(index, sc))
 
 
-def _row(prep: Prepared, outcome: Outcome | None) -> dict[str, Any]:
+def _row(prep: Prepared, outcome: Outcome | None, drive: bool = False) -> dict[str, Any]:
     if outcome is None:
         status, code, stopped, reason, m = "invalid", -1, math.nan, prep.reason, None
     elif outcome.ok:
@@ -238,7 +288,7 @@ def _row(prep: Prepared, outcome: Outcome | None) -> dict[str, Any]:
         "stopped_at_s": stopped,
         "reason": reason,
         **prep.params,
-        **metric_values(m),
+        **metric_values(m, drive),
     }
 
 
@@ -252,8 +302,28 @@ def run_chunk(plan: Plan, indices: Sequence[int]) -> list[dict[str, Any]]:
     """
     prepared = [plan.prepare(int(i)) for i in indices]
     jobs = [p.job for p in prepared if p.job is not None]
-    outcomes = {o.index: o for o in run_jobs(jobs)}
-    return [_row(p, outcomes.get(p.index)) for p in prepared]
+    outcomes = {o.index: o for o in _run_grouped(jobs)}
+    drive = has_drive(plan)
+    return [_row(p, outcomes.get(p.index), drive) for p in prepared]
+
+
+def _run_grouped(jobs: Sequence[Job]) -> list[Outcome]:
+    """:func:`run_jobs` on ``jobs``, one batch per number of drive substeps.
+
+    With a drive, the loop's plant substeps per step follow from the gear's mode
+    (stiffness, rotor and link inertia), and a batch shares them; runs whose drive or
+    masses a study varies may differ in it. Each run's result is its own in any batch,
+    so splitting changes no number.
+    """
+    if all(job.scenario.drive.ideal for job in jobs):
+        return run_jobs(jobs)
+    groups: dict[int, list[Job]] = {}
+    for job in jobs:
+        sc = job.scenario
+        groups.setdefault(build_spec(sc, shared_reference(sc)).substeps, []).append(job)
+    if len(groups) == 1:
+        return run_jobs(jobs)
+    return [o for group in groups.values() for o in run_jobs(group)]
 
 
 def chunks(indices: Sequence[int], size: int) -> list[list[int]]:
