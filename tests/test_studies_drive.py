@@ -232,11 +232,6 @@ def test_drive_study_has_the_drive_metric_columns(study):
     assert {e["metric"] for e in study.summary} >= set(DRIVE_METRIC_COLUMNS)
 
 
-@pytest.mark.xfail(
-    reason="studies.batch.run_jobs does not attach the drive's metrics (metrics.with_drive) "
-    "to Outcome.metrics yet; remove this mark once it does",
-    strict=False,
-)
 def test_drive_metric_columns_match_simulate(study):
     (path,) = study.worst
     index = int(path.stem.split("-")[1])

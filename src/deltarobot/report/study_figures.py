@@ -32,6 +32,11 @@ _UNITS = (
     ("chattering_Nm_per_s", 1.0, "N m/s"),
     ("control_energy_J", 1.0, "J"),
     ("convergence_time_s", 1.0, "s"),
+    ("peak_current_A", 1.0, "A"),
+    ("rms_current_A", 1.0, "A"),
+    ("electrical_energy_J", 1.0, "J"),
+    ("copper_loss_J", 1.0, "J"),
+    ("shaft_work_J", 1.0, "J"),
 )
 
 

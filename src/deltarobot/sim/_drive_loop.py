@@ -317,3 +317,19 @@ def run_drive(spec, out):
         if not finite_state(x):
             return DIVERGED, k + 1
     return 0, n_steps
+
+
+def drive_summary(drive: FloatArray, stats: FloatArray, current: FloatArray, substeps: int) -> dict:
+    """The loop's drive integrals of one run as ``info["drive"]`` holds them (the input of
+    :func:`deltarobot.metrics.with_drive`): ``drive`` (N_DRIVE,), ``stats`` (3, N_STATS),
+    the logged ``current`` (N + 1, 3) [A]."""
+    inductance = float(drive[D_INDUCTANCE])
+    return {
+        "peak_current_A": stats[:, S_PEAK_CURRENT].tolist(),
+        "current_squared_A2s": stats[:, S_CURRENT_SQUARED].tolist(),
+        "electrical_J": stats[:, S_ELECTRICAL].tolist(),
+        "copper_J": stats[:, S_COPPER].tolist(),
+        "shaft_J": stats[:, S_SHAFT].tolist(),
+        "magnetic_change_J": float(0.5 * inductance * np.sum(current[-1] ** 2 - current[0] ** 2)),
+        "substeps": int(substeps),
+    }

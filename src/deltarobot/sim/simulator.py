@@ -16,16 +16,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from ..drive._kernels import DRIVE
 from ..scenarios import PlantKind, Scenario
 from . import _compiled as C
-from ._drive_loop import (
-    S_COPPER,
-    S_CURRENT_SQUARED,
-    S_ELECTRICAL,
-    S_PEAK_CURRENT,
-    S_SHAFT,
-)
+from ._drive_loop import drive_summary
 from ._generic import LoopStopped, run_generic
 from ._stepping import run_stepping
 from .records import LoopSpec, Outputs, has_drive, new_outputs
@@ -155,16 +148,5 @@ def _drive_series(spec: LoopSpec, out: Outputs, info: dict[str, Any]) -> dict[st
     """The drive's series for the result, its integrals into ``info["drive"]``."""
     if not has_drive(spec):
         return {}
-    stats = out.stats
-    i = out.i
-    inductance = float(spec.drive[DRIVE.offset("inductance")])
-    info["drive"] = {
-        "peak_current_A": stats[:, S_PEAK_CURRENT].tolist(),
-        "current_squared_A2s": stats[:, S_CURRENT_SQUARED].tolist(),
-        "electrical_J": stats[:, S_ELECTRICAL].tolist(),
-        "copper_J": stats[:, S_COPPER].tolist(),
-        "shaft_J": stats[:, S_SHAFT].tolist(),
-        "magnetic_change_J": float(0.5 * inductance * np.sum(i[-1] ** 2 - i[0] ** 2)),
-        "substeps": int(spec.substeps),
-    }
+    info["drive"] = drive_summary(spec.drive, out.stats, out.i, spec.substeps)
     return {"current": out.i, "voltage": out.u, "motor_angle": out.qm}

@@ -27,6 +27,7 @@ from ..references import JointReference
 from ..robot import DeltaRobot
 from ..scenarios import PlantKind, Scenario
 from ..sim import _compiled as C
+from ..sim._drive_loop import drive_summary
 from ..sim.records import LoopSpec, has_drive, new_outputs
 from ..sim.spec import build_spec, diverged, half_step_reference, stack_specs
 from ..trajectories import Trajectory
@@ -204,10 +205,11 @@ def run_jobs(jobs: Sequence[Job]) -> list[Outcome]:
     ref = shared_reference(first)
     b = len(jobs)
     n = spec.n_steps
-    out = new_outputs(n, spec.nz, batch=b, drive=has_drive(spec))
+    drive = has_drive(spec)
+    out = new_outputs(n, spec.nz, batch=b, drive=drive)
     status = np.zeros(b, dtype=np.int64)
     last = np.zeros(b, dtype=np.int64)
-    (C.run_batch_drive if has_drive(spec) else C.run_batch)(spec, out, status, last)
+    (C.run_batch_drive if drive else C.run_batch)(spec, out, status, last)
     t = ref.t[::2]
     q_ref = ref.q[::2]
     p_ref = ref.p[::2]
@@ -221,5 +223,8 @@ def run_jobs(jobs: Sequence[Job]) -> list[Outcome]:
             continue
         x = out.x[i]
         m = _metrics.compute(t, x[:, 0:3], q_ref, x[:, 3:6], out.tau[i], out.p[i], p_ref)
+        if drive:
+            summary = drive_summary(spec.drive[i], out.stats[i], out.i[i], spec.substeps)
+            m = _metrics.with_drive(m, summary, first.duration)
         outcomes.append(Outcome(job.index, OK, "", m, first.duration))
     return outcomes
