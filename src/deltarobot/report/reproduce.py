@@ -22,7 +22,9 @@ from .tables import (
     precision_claims,
 )
 
-#: (label, scenario, controller, plant) of every run the reproduction makes
+#: (label, scenario, controller, plant) of every run the reproduction makes; the drive rows
+#: (docs/drive.md) leave the thesis's ideal world: a 1 kHz drive with one cycle of delay,
+#: a motor encoder behind a gear, an unknown 0.3 kg payload
 RUNS: tuple[tuple[str, str, str, PlantKind], ...] = (
     ("anftsmc (tuned)", "thesis-circle", "anftsmc", PlantKind.RIGID),
     ("anftsmc-thesis (published gains)", "thesis-circle", "anftsmc-thesis", PlantKind.RIGID),
@@ -30,6 +32,13 @@ RUNS: tuple[tuple[str, str, str, PlantKind], ...] = (
     ("csmc-thesis (Table 5.2, SI)", "thesis-circle", "csmc-thesis", PlantKind.RIGID),
     ("anftsmc (tuned), figure-8", "thesis-figure8", "anftsmc", PlantKind.RIGID),
     ("anftsmc (tuned), 1 kHz sampled", "thesis-circle-digital", "anftsmc", PlantKind.RIGID),
+    (
+        "anftsmc (tuned), maxon drive, precision gear",
+        "thesis-circle-drive",
+        "anftsmc",
+        PlantKind.RIGID,
+    ),
+    ("csmc (tuned), maxon drive, precision gear", "thesis-circle-drive", "csmc", PlantKind.RIGID),
     ("anftsmc (tuned), MuJoCo plant", "thesis-circle", "anftsmc", PlantKind.MUJOCO),
 )
 
@@ -102,7 +111,10 @@ def reproduce(
         "Every run: thesis robot in SI, exact rigid plant, nominal lumped model in the "
         "controller, §5.8 disturbance (N·in read and converted), RK4 at 1 ms, start at rest on "
         "the path (the MuJoCo row: the closed-chain plant at 0.25 ms, the controller at that "
-        "rate). Claims: converged before "
+        "rate; the drive rows: `thesis-circle-drive`, the thesis's maxon RE 40 with its "
+        "amplifier behind a precision planetary gear, 1 kHz position loop with one cycle of "
+        "measurement delay, 4,096-count motor encoder, unknown 0.3 kg payload, docs/drive.md). "
+        "Claims: converged before "
         f"{CLAIM_CONVERGENCE_S:g} s, joint RMS ≤ {CLAIM_JOINT_RMS_RAD:g} rad, X and Y RMS ≤ "
         f"{CLAIM_XY_RMS_M * 1e3:.3f} mm (0.01 in).",
         "",
