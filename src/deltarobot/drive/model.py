@@ -222,12 +222,8 @@ class Drive:
         ValueError
             ``link_inertia`` not a finite number > 0.
         """
-        j_l = positive(link_inertia, "link_inertia", unit="kg m^2")
-        if self.ideal:
-            return math.inf
-        return math.sqrt(self.stiffness * (1.0 / self.reflected_inertia + 1.0 / j_l)) / (
-            2.0 * math.pi
-        )
+        j_eff = self._effective_inertia(link_inertia)
+        return math.inf if self.ideal else math.sqrt(self.stiffness / j_eff) / (2.0 * math.pi)
 
     def damping_ratio(self, link_inertia: float) -> float:
         """Damping ratio of that mode from the gear's damping alone,
@@ -238,11 +234,20 @@ class Drive:
         ValueError
             ``link_inertia`` not a finite number > 0.
         """
+        j_eff = self._effective_inertia(link_inertia)
+        return 0.0 if self.ideal else self.gear_damping / (2.0 * math.sqrt(self.stiffness * j_eff))
+
+    def _effective_inertia(self, link_inertia: float) -> float:
+        """``J_m' J_l / (J_m' + J_l)`` [kg m²] of the two-mass joint (0 for the ideal drive).
+
+        Raises
+        ------
+        ValueError
+            ``link_inertia`` not a finite number > 0.
+        """
         j_l = positive(link_inertia, "link_inertia", unit="kg m^2")
-        if self.ideal:
-            return 0.0
         j_m = self.reflected_inertia
-        return self.gear_damping / (2.0 * math.sqrt(self.stiffness * j_m * j_l / (j_m + j_l)))
+        return j_m * j_l / (j_m + j_l) if j_m > 0 else 0.0
 
     def replace(self, **changes: object) -> Drive:
         """A copy with ``changes`` (:func:`dataclasses.replace`), validated again."""

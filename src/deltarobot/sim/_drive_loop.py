@@ -141,6 +141,20 @@ def _encoder_quantum(d):
 
 
 @njit_kernel
+def _current_substep(d, ds, hs, k, sub, out):
+    """Each joint's current over the coming substep (``ds.pieces``, from ``ds.i_start`` to
+    ``ds.i_end``); the winding voltage of step ``k`` logged at its first substep."""
+    xd = ds.xd
+    for j in range(3):
+        i0 = xd[6 + j]
+        ds.i_start[j] = i0
+        current_pieces(d, i0, ds.i_cmd[j], xd[3 + j], hs, ds.pieces[j])
+        ds.i_end[j] = piece_current(ds.pieces[j], i0, hs)
+        if sub == 0:
+            out.u[k, j] = start_voltage(d, ds.pieces[j], i0, ds.i_cmd[j], xd[3 + j])
+
+
+@njit_kernel
 def drive_measure(spec, w, ds, k):
     """What the drive measures at control sample ``k // ratio`` into ``w.q``, ``w.dq``:
     the motor encoder and the low-pass filtered difference of its angles (the exact motor
@@ -193,13 +207,7 @@ def drive_advance(spec, w, ds, x, k, out):
         y[i] = x[i]
         y[6 + i] = xd[i]
     for sub in range(n_sub):
-        for j in range(3):
-            i0 = xd[6 + j]
-            ds.i_start[j] = i0
-            current_pieces(d, i0, ds.i_cmd[j], xd[3 + j], hs, pieces[j])
-            ds.i_end[j] = piece_current(pieces[j], i0, hs)
-            if sub == 0:
-                out.u[k, j] = start_voltage(d, pieces[j], i0, ds.i_cmd[j], xd[3 + j])
+        _current_substep(d, ds, hs, k, sub, out)
         for stg in range(4):
             c = STAGE_FRACTION[stg] * hs
             for i in range(12):
@@ -253,13 +261,7 @@ def drive_motor_step(spec, ds, q, dq, k, out):
         out.i[k, j] = xd[6 + j]
         ds.tau_gear[j] = 0.0
     for sub in range(n_sub):
-        for j in range(3):
-            i0 = xd[6 + j]
-            ds.i_start[j] = i0
-            current_pieces(d, i0, ds.i_cmd[j], xd[3 + j], hs, pieces[j])
-            ds.i_end[j] = piece_current(pieces[j], i0, hs)
-            if sub == 0:
-                out.u[k, j] = start_voltage(d, pieces[j], i0, ds.i_cmd[j], xd[3 + j])
+        _current_substep(d, ds, hs, k, sub, out)
         if k == spec.n_steps:
             return 0
         for i in range(6):
