@@ -120,8 +120,10 @@ def test_platform_position_is_forward_kinematics_of_q(short):
 def test_divergence_raises_with_time_and_state(short):
     sc = short.with_controller("anftsmc", k=5000.0)  # k dt >> 2 at 1 kHz sampling
     sc = dataclasses.replace(sc, mode=ControlMode.SAMPLED, torque_limit=np.inf)
-    with pytest.raises(dr.SimulationDivergedError, match=r"diverged at t = .* s.*q = "):
+    with pytest.raises(dr.SimulationDivergedError, match=r"diverged at t = .* s.*q = ") as err:
         simulate(sc)
+    # the state reported is the one the loop reached, never a row it had not written
+    assert "q = [0.0, 0.0, 0.0]" not in str(err.value)
 
 
 def test_sampled_period_must_be_whole_steps(short):

@@ -29,3 +29,7 @@ class ScenarioError(DeltaRobotError, ValueError):
 
 class MissingExtraError(DeltaRobotError, ImportError):
     """An optional dependency is needed; the message names the extra to install."""
+
+
+class ResourceError(DeltaRobotError, MemoryError):
+    """A run or a study would need more memory than the budget (``deltarobot.budget``)."""

@@ -16,6 +16,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from ..budget import check_memory, run_bytes
+from ..errors import ScenarioError
 from ..scenarios import PlantKind, Scenario
 from . import _compiled as C
 from ._drive_loop import drive_summary
@@ -96,11 +98,24 @@ def simulate(scenario: Scenario) -> SimulationResult:
     SimulationDivergedError
         The closed loop blew up; the message gives the time and the state.
     ScenarioError
-        A combination no path supports (a Python controller on the MuJoCo plant).
+        ``scenario`` is not a Scenario, or a combination no path supports.
+    ResourceError
+        The run would need more memory than the budget (``deltarobot.budget``).
     MissingExtraError
         A MuJoCo plant without the ``mujoco`` extra installed.
     """
     start = time.perf_counter()
+    if not isinstance(scenario, Scenario):
+        raise ScenarioError(
+            f"simulate() takes a Scenario (dr.load_scenario(...)), got {type(scenario).__name__}"
+        )
+    timing = scenario.timing
+    drive = not scenario.drive.ideal
+    check_memory(
+        run_bytes(timing.n_steps, int(scenario.controller.n_states), drive),
+        f"a run of {timing.n_steps} steps ({scenario.duration:g} s at {timing.step:g} s)",
+        "shorten simulation.duration or lengthen simulation.dt",
+    )
     reference = half_step_reference(scenario)
     spec = build_spec(scenario, reference)
     stepping = loop_path(scenario) is Path.STEPPING

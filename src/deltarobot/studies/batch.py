@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import metrics as _metrics
+from ..budget import check_memory, run_bytes
 from ..control import CompiledController
 from ..metrics import Metrics
 from ..references import JointReference
@@ -201,6 +202,12 @@ def run_jobs(jobs: Sequence[Job]) -> list[Outcome]:
     if not jobs:
         return []
     first = jobs[0].scenario
+    check_memory(
+        len(jobs)
+        * run_bytes(first.timing.n_steps, int(first.controller.n_states), not first.drive.ideal),
+        f"a batch of {len(jobs)} runs of {first.timing.n_steps} steps",
+        "run smaller chunks (--chunk) or shorter runs",
+    )
     spec = batch_spec(jobs)
     ref = shared_reference(first)
     b = len(jobs)

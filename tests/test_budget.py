@@ -1,0 +1,49 @@
+"""The memory budget refuses, before allocating, what would not fit (issue 10, case 1)."""
+
+import dataclasses
+
+import pytest
+
+import deltarobot as dr
+from deltarobot import budget
+from deltarobot.errors import ResourceError, ScenarioError
+from deltarobot.studies.batch import Job, run_jobs
+
+
+def test_the_budget_reads_its_variable(monkeypatch):
+    monkeypatch.setenv(budget.BUDGET_VARIABLE, "2G")
+    assert budget.memory_budget() == 2 * 2**30
+    monkeypatch.setenv(budget.BUDGET_VARIABLE, "1500000")
+    assert budget.memory_budget() == 1_500_000
+    for bad in ("lots", "-1G", "0", "3X", "inf"):
+        monkeypatch.setenv(budget.BUDGET_VARIABLE, bad)
+        with pytest.raises(ResourceError, match="not a memory size"):
+            budget.memory_budget()
+    monkeypatch.delenv(budget.BUDGET_VARIABLE)
+    assert budget.memory_budget() == int(0.5 * budget.machine_memory())
+
+
+def test_the_estimate_grows_with_the_run():
+    small, large = budget.run_bytes(1000, 9), budget.run_bytes(2000, 9)
+    assert large == pytest.approx(2 * small, rel=1e-3)
+    assert budget.run_bytes(1000, 9, drive=True) > small
+
+
+@pytest.mark.parametrize("changes", [{"duration": 1e6}, {"duration": 10.0, "dt": 1e-9}])
+def test_a_run_that_would_not_fit_is_refused_at_once(changes):
+    sc = dataclasses.replace(dr.load_scenario("thesis-circle"), **changes)
+    with pytest.raises(ResourceError, match=r"needs about .* more than the budget .*DELTAROBOT"):
+        dr.simulate(sc)  # before allocating: a MemoryError or the machine's swap otherwise
+
+
+def test_a_batch_is_checked_as_a_whole(monkeypatch):
+    sc = dataclasses.replace(dr.load_scenario("thesis-circle"), duration=2.5)
+    monkeypatch.setenv(budget.BUDGET_VARIABLE, str(budget.run_bytes(2500, 9) * 3))
+    with pytest.raises(ResourceError, match=r"a batch of 8 runs.*--chunk"):
+        run_jobs([Job(i, sc) for i in range(8)])
+    assert len(run_jobs([Job(i, sc) for i in range(2)])) == 2
+
+
+def test_simulate_takes_a_scenario():
+    with pytest.raises(ScenarioError, match="takes a Scenario"):
+        dr.simulate(None)
