@@ -144,7 +144,7 @@ def pick_cache_dir(
         xdg = os.path.join(home, ".cache")
     roots = [explicit or os.path.join(xdg, "deltarobot", "numba")]
     roots.append(os.path.join(tmpdir, f"deltarobot-numba-{uid}"))
-    refused = []
+    refused: list[str] = []
     for root in roots:
         path = os.path.join(root, key)
         problem = (
