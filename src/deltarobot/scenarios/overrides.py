@@ -24,11 +24,21 @@ EXAMPLE = "e.g. controller.gains.k=400, simulation.duration=4 or trajectory.name
 
 def parse_value(text: str) -> Any:
     """``text`` read as a TOML value (``400``, ``1e-3``, ``inf``, ``true``, ``[0.01, 0, 0]``,
-    ``"x"``), or the bare string itself where it is none (``figure8``)."""
+    ``"x"``), or the bare string itself where it is none (``figure8``).
+
+    Raises
+    ------
+    ScenarioError
+        Arrays or tables nested too deeply for the TOML reader.
+    """
     try:
         parsed = tomllib.loads(f"v = {text}")
     except tomllib.TOMLDecodeError:
         return text
+    except RecursionError:
+        raise ScenarioError(
+            f"--set value {text[:40]!r}...: arrays and tables nest too deeply to read"
+        ) from None
     return parsed["v"] if set(parsed) == {"v"} else text
 
 
@@ -148,6 +158,6 @@ def load_with_overrides(
     if items:
         data = apply_overrides(data, items)
         source = f"{source} with {', '.join(f'--set {item}' for item in items)}"
-    if changed:
+    if changed and isinstance(data.get("description", ""), str):  # else refused below
         data["description"] = f"{data.get('description', '')} {changed}"
     return scenario_from_dict(data, source), note

@@ -71,6 +71,29 @@ TOP_LEVEL_KEYS = frozenset(
 )
 
 
+#: how deeply tables and arrays may nest in a scenario (the shipped ones need 4)
+MAX_NESTING = 16
+
+
+def _nesting_problem(data: Any) -> str | None:
+    """Why ``data`` nests too deeply (None when it does not), found without recursion."""
+    stack = [(data, 1)]
+    while stack:
+        value, depth = stack.pop()
+        if depth > MAX_NESTING:
+            return f"tables and arrays nest more than {MAX_NESTING} levels deep"
+        children = value.values() if isinstance(value, dict) else value
+        stack.extend((v, depth + 1) for v in children if isinstance(v, dict | list | tuple))
+    return None
+
+
+def _text(data: dict[str, Any], key: str, default: str) -> str:
+    value = data.get(key, default)
+    if not isinstance(value, str):
+        raise ScenarioError(f"{key} must be a string, got {type(value).__name__} {value!r}")
+    return value
+
+
 def _table(data: dict[str, Any], key: str, allowed: set[str] | None = None) -> dict[str, Any]:
     value = data.get(key, {})
     if not isinstance(value, dict):
@@ -144,6 +167,11 @@ def scenario_from_dict(data: dict[str, Any], source: str = "<dict>") -> Scenario
         A key is unknown, a value has the wrong type or range; the message names the
         key and what is allowed, and starts with ``source``.
     """
+    if not isinstance(data, dict):
+        raise ScenarioError(f"{source}: a scenario is a table (dict), got {type(data).__name__}")
+    problem = _nesting_problem(data)
+    if problem:
+        raise ScenarioError(f"{source}: {problem}")
     try:
         return _from_dict(data)
     except ScenarioError as exc:
@@ -194,8 +222,8 @@ def _from_dict(data: dict[str, Any]) -> Scenario:
     sim = _table(data, "simulation", {"duration", "dt", "torque_limit", "initial_error"})
     friction = _table(data, "friction", {f.name for f in dataclasses.fields(Friction)})
     return Scenario(
-        name=str(data.get("name", "custom")),
-        description=str(data.get("description", "")),
+        name=_text(data, "name", "custom"),
+        description=_text(data, "description", ""),
         robot=robot,
         plant=_enum(PlantKind, plant.get("model", "rigid"), "plant.model"),
         plant_timestep=_get_number(plant, "timestep", 2.5e-4, "plant"),
@@ -228,13 +256,22 @@ def read_scenario_dict(name_or_path: str | Path = "thesis-circle") -> tuple[dict
     Raises
     ------
     ScenarioError
-        Unknown name, unreadable file or not valid TOML.
+        Unknown name, unreadable file (not a regular file, too large, not UTF-8) or
+        not valid TOML, or tables and arrays nested more than :data:`MAX_NESTING` deep.
     """
     text, source = read_scenario_text(name_or_path)
     try:
-        return tomllib.loads(text), source
+        data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(f"{source}: not valid TOML: {exc}") from None
+    except RecursionError:
+        raise ScenarioError(
+            f"{source}: not a usable scenario: tables and arrays nest too deeply to read"
+        ) from None
+    problem = _nesting_problem(data)
+    if problem:
+        raise ScenarioError(f"{source}: {problem}")
+    return data, source
 
 
 def load_scenario(name_or_path: str | Path = "thesis-circle") -> Scenario:

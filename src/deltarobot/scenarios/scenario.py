@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from enum import Enum
 from typing import Any
 
 from .._validate import checked, is_real, positive, real
@@ -94,6 +95,7 @@ class Scenario:
     controller_name: str = "custom"
 
     def __post_init__(self) -> None:
+        self._check_types()
         for key, name in (
             ("duration", "simulation.duration"),
             ("dt", "simulation.dt"),
@@ -145,6 +147,32 @@ class Scenario:
                 "controller.mode = 'sampled' or remove the [sensor] settings"
             )
         object.__setattr__(self, "_timing", self._build_timing())
+
+    def _check_types(self) -> None:
+        """The fields' types: a plain ScenarioError here rather than an AttributeError deep
+        in the simulator. An enum field also takes its TOML spelling (``"rigid"``)."""
+        for key, label in (("name", "name"), ("description", "description")):
+            value = getattr(self, key)
+            if not isinstance(value, str):
+                raise ScenarioError(f"{label} must be a string, got {value!r}")
+        if not isinstance(self.controller_name, str):
+            raise ScenarioError(f"controller_name must be a string, got {self.controller_name!r}")
+        for key, cls, label in _ENUM_FIELDS:
+            value = getattr(self, key)
+            if not isinstance(value, cls):
+                try:
+                    value = cls(value)
+                except (TypeError, ValueError):
+                    allowed = ", ".join(f"{cls.__name__}.{m.name} ({m.value!r})" for m in cls)
+                    raise ScenarioError(
+                        f"{label} ({key}) must be one of {allowed}, got {value!r}"
+                    ) from None
+                object.__setattr__(self, key, value)
+        for key, cls, optional in _RECORD_FIELDS:
+            value = getattr(self, key)
+            if not (isinstance(value, cls) or (optional and value is None)):
+                what = f"a {cls.__name__}" + (" or None" if optional else "")
+                raise ScenarioError(f"{key} must be {what}, got {value!r}")
 
     def _build_timing(self) -> Timing:
         sampled = self.mode is ControlMode.SAMPLED
@@ -204,3 +232,18 @@ class Scenario:
     def to_toml(self) -> str:
         """The scenario as TOML text."""
         return to_toml(self.to_dict())
+
+
+_ENUM_FIELDS: tuple[tuple[str, type[Enum], str], ...] = (
+    ("plant", PlantKind, "plant.model"),
+    ("controller_model", ControllerModel, "controller.model"),
+    ("mode", ControlMode, "controller.mode"),
+)
+_RECORD_FIELDS: tuple[tuple[str, type, bool], ...] = (
+    ("robot", DeltaRobot, False),
+    ("sensor", Sensor, False),
+    ("mismatch", ModelMismatch, False),
+    ("disturbance", ThesisDisturbance, True),
+    ("payload", PayloadSquareWave, True),
+    ("friction", Friction, True),
+)
