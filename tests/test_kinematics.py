@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -20,6 +21,7 @@ from scipy.optimize import brentq, fsolve
 
 import deltarobot as dr
 from deltarobot import kinematics as kin
+from deltarobot.errors import InvalidInputError
 from deltarobot.presets import INCH
 
 # fsolve, the independent check, warns when it stalls at the tolerance; results are asserted
@@ -621,23 +623,53 @@ def test_non_finite_input_names_indices(func):
     value = np.tile([0.1, 0.2, -0.6] if func is dr.inverse_kinematics else [0.3, 0.3, 0.3], (6, 1))
     value[1, 2] = np.nan
     value[4, 0] = np.inf
-    with pytest.raises(ValueError, match=r"NaN or inf at index 1, 4") as info:
+    with pytest.raises(InvalidInputError, match=r"NaN or inf at index 1, 4") as info:
         func(robot, value)
     assert not isinstance(info.value, dr.UnreachableError)
+    assert isinstance(info.value, ValueError | dr.DeltaRobotError)
 
 
 @pytest.mark.parametrize("shape", [(), (2,), (4,), (3, 2), (2, 3, 4)])
 def test_wrong_shape_is_a_value_error(shape):
     robot = dr.presets.thesis()
-    with pytest.raises(ValueError, match="shape"):
+    with pytest.raises(InvalidInputError, match="shape"):
         dr.inverse_kinematics(robot, np.zeros(shape))
-    with pytest.raises(ValueError, match="shape"):
+    with pytest.raises(InvalidInputError, match="shape"):
         dr.forward_kinematics(robot, np.zeros(shape))
+
+
+@pytest.mark.parametrize(
+    ("value", "message"),
+    [
+        ([0.0, 0.0, np.nan], r"p must be finite \[m\]; got NaN or inf"),
+        ([0.0, 1e-3j, -0.6], "p must be real .*complex.*imaginary part is not dropped"),
+        (np.array([0, 0, -0.6]) + 0j, "complex"),  # even with a zero imaginary part
+        (["0", "0", "-0.6"], "p must be real numbers .*got strings"),
+        ([True, False, True], "got booleans"),
+        ([0.0, None, -0.6], "not all real numbers"),
+        ([[0.0, 0.0, -0.6], [0.0, 0.0]], r"shape \(\.\.\., 3\)"),
+    ],
+)
+def test_points_that_are_not_real_numbers_are_the_packages_error(value, message):
+    """NaN, complex and strings are refused at the public function with the package's
+    error (a ValueError too); a complex point is never silently cut to its real part."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no NumPy ComplexWarning on the way
+        with pytest.raises(InvalidInputError, match=message):
+            dr.inverse_kinematics(dr.presets.thesis(), value)
+
+
+def test_object_arrays_of_real_numbers_are_accepted():
+    p = np.array([0.0, 0, -0.6], dtype=object)
+    np.testing.assert_array_equal(
+        dr.inverse_kinematics(dr.presets.thesis(), p),
+        dr.inverse_kinematics(dr.presets.thesis(), [0.0, 0.0, -0.6]),
+    )
 
 
 def test_theta_dot_is_validated():
     robot = dr.presets.thesis()
-    with pytest.raises(ValueError, match="theta_dot"):
+    with pytest.raises(InvalidInputError, match="theta_dot"):
         dr.jacobian_dot(robot, np.zeros(3), [0.0, np.nan, 0.0])
 
 

@@ -11,6 +11,11 @@ class DeltaRobotError(Exception):
     """Base class of every deltarobot error."""
 
 
+class InvalidInputError(DeltaRobotError, ValueError):
+    """An argument of a public function has the wrong type, shape or value (a NaN, a
+    complex number, a string where a number belongs); the message names it."""
+
+
 class UnreachableError(DeltaRobotError, ValueError):
     """A Cartesian point (or a set of joint angles) lies outside the workspace."""
 

@@ -9,12 +9,14 @@ All functions accept arrays of shape ``(..., 3)`` and return matching shapes.
 from __future__ import annotations
 
 from enum import IntEnum
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _kinematics_kernels as K
-from .errors import SingularityError, UnreachableError
+from ._validate import is_real
+from .errors import InvalidInputError, SingularityError, UnreachableError
 from .robot import DeltaRobot
 
 FloatArray = NDArray[np.float64]
@@ -26,22 +28,60 @@ FloatArray = NDArray[np.float64]
 DIRECT_SINGULARITY_TOL = 1e-6
 
 
+_KINDS = {
+    "b": "booleans",
+    "U": "strings",
+    "S": "bytes",
+    "O": "values that are not all real numbers",
+    "M": "dates",
+    "m": "time deltas",
+}
+
+
+def _short(arr: NDArray[Any]) -> str:
+    """The first few entries of ``arr``, flattened."""
+    text = repr(arr.ravel()[:6].tolist())
+    text = text if len(text) <= 80 else text[:76] + "...]"
+    return text if arr.size <= 6 else f"{text[:-1]}, ...] (shape {arr.shape})"
+
+
 def as_vectors(value: ArrayLike, name: str, unit: str) -> FloatArray:
-    """``value`` as a float array of shape (..., 3), finite, or a ValueError naming it.
+    """``value`` as a float array of shape (..., 3), finite, or an error naming it.
 
     Raises
     ------
-    ValueError
-        The last axis is not of length 3, or some entries are NaN or infinite (the
-        message lists the first offending indices).
+    InvalidInputError
+        (a ``ValueError``) Not real numbers (complex, strings, objects that are not
+        numbers: the imaginary part is never dropped), the last axis is not of length 3,
+        or some entries are NaN or infinite (the message lists the first offending
+        indices).
     """
-    arr = np.asarray(value, dtype=float)
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError) as exc:  # e.g. ragged nested lists
+        raise InvalidInputError(
+            f"{name} must be an array of shape (..., 3) [{unit}]: {exc}"
+        ) from None
+    if raw.dtype.kind == "c":
+        raise InvalidInputError(
+            f"{name} must be real [{unit}], got complex values (the imaginary part is not "
+            "dropped; pass the real part, e.g. np.real(...), if that is what you mean)"
+        )
+    if raw.dtype.kind not in "iuf" and not (raw.dtype == object and all(map(is_real, raw.flat))):
+        raise InvalidInputError(
+            f"{name} must be real numbers [{unit}], got "
+            f"{_KINDS.get(raw.dtype.kind, f'values of type {raw.dtype}')}: {_short(raw)}"
+        )
+    try:
+        arr = np.asarray(raw, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidInputError(f"{name} must be real numbers [{unit}]: {exc}") from None
     if arr.ndim == 0 or arr.shape[-1] != 3:
-        raise ValueError(f"{name} must have shape (..., 3) [{unit}], got shape {arr.shape}")
+        raise InvalidInputError(f"{name} must have shape (..., 3) [{unit}], got shape {arr.shape}")
     bad = ~np.isfinite(arr).all(axis=-1)
     if bad.any():
         where = f" at index {_indices(bad)}" if bad.ndim else ""
-        raise ValueError(
+        raise InvalidInputError(
             f"{name} must be finite [{unit}]; got NaN or inf{where}: {arr[bad].tolist()}"
         )
     return arr
@@ -88,8 +128,9 @@ def inverse_kinematics(robot: DeltaRobot, p: ArrayLike) -> FloatArray:
 
     Raises
     ------
-    ValueError
-        ``p`` has the wrong shape or is not finite.
+    InvalidInputError
+        (a ``ValueError``) ``p`` is not real numbers (NaN, inf, complex), or has the
+        wrong shape.
     UnreachableError
         Some point is outside the workspace (or not below the base plane, z >= 0); the
         message names the indices, the points and the first leg that cannot reach each.
@@ -125,8 +166,9 @@ def forward_kinematics(robot: DeltaRobot, theta: ArrayLike) -> FloatArray:
 
     Raises
     ------
-    ValueError
-        ``theta`` has the wrong shape or is not finite.
+    InvalidInputError
+        (a ``ValueError``) ``theta`` is not real numbers (NaN, inf, complex), or has the
+        wrong shape.
     UnreachableError
         The forearms cannot close the loops for some angles (elbows too far apart).
     SingularityError
@@ -182,7 +224,7 @@ def kinematic_state(
 
     Raises
     ------
-    ValueError, UnreachableError, SingularityError
+    InvalidInputError, UnreachableError, SingularityError
         As :func:`forward_kinematics`; SingularityError also at a direct singularity.
     """
     th = as_vectors(theta, "theta", "rad")
