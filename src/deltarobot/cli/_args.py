@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import argparse
 import inspect
+import math
+import sys
 from collections.abc import Callable
 from typing import Any
 
@@ -52,10 +54,22 @@ def add_preset_option(parser: argparse.ArgumentParser, *, out: bool = False) -> 
 
 
 def _float(text: str) -> float:
+    """``text`` as a finite float: NaN, infinity and numbers beyond a float's range
+    (``1e400``, which ``float`` reads as infinity) are refused as such."""
     try:
-        return float(text)
+        value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if math.isnan(value):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number (it is NaN)")
+    if math.isinf(value):
+        word = text.strip().lstrip("+-").lower()
+        why = "" if word in ("inf", "infinity") else f" (beyond the largest float, {_MAX:.3g})"
+        raise argparse.ArgumentTypeError(f"{text!r} is not a finite number{why}")
+    return value
+
+
+_MAX = sys.float_info.max
 
 
 def _int(text: str) -> int:
@@ -123,6 +137,6 @@ def steady_duration(text: str) -> float:
         return _validate.real(value, "", low=T_STEADY, low_open=True)
     except ValueError:
         raise argparse.ArgumentTypeError(
-            f"--duration {text}: the metrics are over t >= {T_STEADY:g} s, so run longer than "
+            f"{text} s is too short: the metrics are over t >= {T_STEADY:g} s, so run longer than "
             f"that (e.g. {T_STEADY + 1:g})"
         ) from None
