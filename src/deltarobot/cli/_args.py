@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import inspect
+import math
 from collections.abc import Callable
 from typing import Any
 
@@ -119,6 +120,10 @@ positive_int = int_at_least(1)
 def steady_duration(text: str) -> float:
     """``--duration``: a number of seconds long enough for the steady-state metrics."""
     value = _float(text)
+    if not math.isfinite(value):  # nan, inf, 1e400 (which reads as inf)
+        raise argparse.ArgumentTypeError(
+            f"--duration {text}: not a finite number of seconds (e.g. {T_STEADY + 1:g})"
+        )
     try:
         return _validate.real(value, "", low=T_STEADY, low_open=True)
     except ValueError:

@@ -7,7 +7,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .._validate import positive
+from .._validate import real
 from ..errors import ScenarioError
 
 FloatArray = NDArray[np.float64]
@@ -21,9 +21,9 @@ def frame_times(t: ArrayLike, fps: float = 25.0, speed: float = 1.0) -> FloatArr
     t : array_like, shape (N,)
         Sample times [s], non-decreasing.
     fps : float
-        Frames per second of video, > 0.
+        Frames per second of video, in :data:`FPS_RANGE`.
     speed : float
-        Playback speed, > 0 (2 plays twice as fast as real time).
+        Playback speed, in :data:`SPEED_RANGE` (2 plays twice as fast as real time).
 
     Returns
     -------
@@ -33,7 +33,7 @@ def frame_times(t: ArrayLike, fps: float = 25.0, speed: float = 1.0) -> FloatArr
     Raises
     ------
     ScenarioError
-        ``fps`` or ``speed`` is not finite and positive, or ``t`` is empty.
+        ``fps`` or ``speed`` is not finite or out of range, or ``t`` is empty.
     """
     ta = np.asarray(t, dtype=float).reshape(-1)
     check_rate(fps, speed)
@@ -44,10 +44,16 @@ def frame_times(t: ArrayLike, fps: float = 25.0, speed: float = 1.0) -> FloatArr
     return ta[0] + np.arange(n) * (speed / fps)
 
 
+#: the frame rates [1/s] and playback speeds an animation accepts
+FPS_RANGE = (1.0, 240.0)
+SPEED_RANGE = (0.01, 100.0)
+
+
 def check_rate(fps: float, speed: float) -> None:
-    """Raise :class:`ScenarioError` unless ``fps`` and ``speed`` are finite and > 0."""
-    positive(fps, "fps", error=ScenarioError)
-    positive(speed, "speed", error=ScenarioError)
+    """Raise :class:`ScenarioError` unless ``fps`` and ``speed`` are finite and within
+    :data:`FPS_RANGE` and :data:`SPEED_RANGE`."""
+    real(fps, "fps", low=FPS_RANGE[0], high=FPS_RANGE[1], error=ScenarioError)
+    real(speed, "speed", low=SPEED_RANGE[0], high=SPEED_RANGE[1], error=ScenarioError)
 
 
 def sample_indices(t: FloatArray, times: FloatArray) -> NDArray[np.intp]:

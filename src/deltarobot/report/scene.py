@@ -20,7 +20,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from numpy.typing import NDArray
 
-from .._validate import positive
+from .._validate import real
 from ..errors import ScenarioError
 from ..robot import DeltaRobot
 from .skeleton import Skeleton, skeleton
@@ -57,9 +57,13 @@ def check_views(views: int) -> None:
         raise ScenarioError(f"views must be one of {VIEW_COUNTS}, got {views!r}")
 
 
+#: the resolutions [dots per inch] a frame may have (600: 6144 x 5760 px for 4 views)
+DPI_RANGE = (30.0, 600.0)
+
+
 def check_dpi(dpi: float) -> None:
-    """Raise :class:`ScenarioError` unless ``dpi`` is finite and > 0."""
-    positive(dpi, "dpi", error=ScenarioError)
+    """Raise :class:`ScenarioError` unless ``dpi`` is finite and within :data:`DPI_RANGE`."""
+    real(dpi, "dpi", low=DPI_RANGE[0], high=DPI_RANGE[1], error=ScenarioError)
 
 
 class Scene:
