@@ -18,7 +18,8 @@ file                      content
 JSON has no infinity: ±inf is written as the string ``"inf"`` / ``"-inf"`` and NaN as
 ``null`` (:func:`json_value`); the readers turn those strings back into floats.
 
-Every file is written whole or not at all: to ``<name>.part`` first, then renamed.
+Every file is written whole or not at all: to ``<name>.part`` first, then renamed
+(:func:`atomic_path`, :func:`save_figure`; docs/guarantees.md).
 :func:`write_run` writes the data files, :func:`read_run` reads them back;
 :func:`read_table` and :func:`read_robot` are the readers of one file each, lenient
 enough for hand-made folders (comment lines, extra columns, numbers as strings).
@@ -27,12 +28,14 @@ Malformed folders raise :class:`~deltarobot.errors.ScenarioError` naming the fil
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import dataclasses
 import json
 import math
+import os
 import warnings
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -120,12 +123,39 @@ def _from_json(value: Any) -> Any:
 # --- writing ----------------------------------------------------------------------------
 
 
-def write_text(path: str | Path, text: str) -> Path:
-    """Write ``text`` to ``path`` atomically (``<path>.part``, then a rename)."""
+PART = ".part"  #: the suffix of the temporary a write goes to before it is renamed
+
+
+@contextlib.contextmanager
+def atomic_path(final: str | Path) -> Iterator[Path]:
+    """Yield ``<final>.part``, renamed to ``final`` when the block ends; if it raises (an
+    error, a full disk, Ctrl-C) the temporary is removed and ``final`` left as it was. A
+    killed process leaves only ``<name>.part``, which the next write of ``final`` replaces.
+    """
+    final = Path(final)
+    tmp = final.with_name(final.name + PART)
+    try:
+        yield tmp
+        os.replace(tmp, final)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        raise
+
+
+def save_figure(fig: Any, path: str | Path, **kwargs: Any) -> Path:
+    """``fig.savefig`` into ``path`` atomically; the format is ``path``'s suffix."""
     path = Path(path)
-    tmp = path.with_name(path.name + ".part")
-    tmp.write_text(text)
-    tmp.replace(path)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format=path.suffix.lstrip(".").lower() or None, **kwargs)
+    return path
+
+
+def write_text(path: str | Path, text: str) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` atomically (``<path>.part``, then a rename)."""
+    path = Path(path)
+    with atomic_path(path) as tmp:
+        tmp.write_text(text, encoding="utf-8")
     return path
 
 
@@ -141,12 +171,10 @@ def write_table(path: str | Path, columns: Mapping[str, ArrayLike]) -> Path:
     """
     path = Path(path)
     data = np.column_stack([np.asarray(v, dtype=float) for v in columns.values()])
-    tmp = path.with_name(path.name + ".part")
-    with tmp.open("w", newline="") as fh:
+    with atomic_path(path) as tmp, tmp.open("w", newline="") as fh:
         writer = csv.writer(fh)
         writer.writerow(columns.keys())
         writer.writerows(data.tolist())  # Python floats: the csv module writes repr()
-    tmp.replace(path)
     return path
 
 

@@ -174,11 +174,11 @@ def render_frames(
     views : {1, 2, 4}
         1: isometric 3-D; 2: 3-D and top; 4: 3-D, front (XZ), side (YZ), top (XY).
     fps : float
-        Frames per second of video, > 0.
+        Frames per second of video, 1 to 240.
     speed : float
-        Simulated seconds per second of video, > 0.
+        Simulated seconds per second of video, 0.01 to 100.
     dpi : float
-        Resolution; 100 gives 1024 x 960 px for 4 views, 1280 x 672 for 2,
+        Resolution, 30 to 600; 100 gives 1024 x 960 px for 4 views, 1280 x 672 for 2,
         768 x 800 for 1 (always multiples of 16).
     progress : bool
         Show a tqdm progress bar over the frames (on stderr).
@@ -191,7 +191,7 @@ def render_frames(
     ------
     ScenarioError
         Bad shapes or non-finite values, ``views`` not in (1, 2, 4), ``fps``, ``speed``
-        or ``dpi`` not positive (raised at the call, before any frame).
+        or ``dpi`` not finite or out of range (raised at the call, before any frame).
     """
     scene, idx, times = _plan(robot, t, q, p, p_ref, views, fps, speed, dpi, animated=True)
     return _frames(scene, idx, times, progress)
@@ -282,19 +282,19 @@ def animate_run(
     )
     path = Path(run_dir) / f"animation.{fmt}" if out is None else Path(out)
     path.parent.mkdir(parents=True, exist_ok=True)
-    writer = open_writer(fmt, path, fps)
-    if isinstance(writer, GifWriter):
-        # one palette for all frames, from the busiest: the last, with the whole path
-        scene.show(int(idx[-1]), float(times[-1]))
-        writer.set_palette(scene.grab())
-    try:
-        for frame in _frames(scene, idx, times, progress):
-            writer.add(frame)
-        writer.close()
-    except BaseException:
-        writer.close()
-        path.unlink(missing_ok=True)
-        raise
+    # written as <name>.part and renamed once whole: an interrupted or killed render never
+    # leaves a shorter video under the final name (a leftover .part is overwritten next time)
+    with run_folder.atomic_path(path) as tmp:
+        writer = open_writer(fmt, tmp, fps)
+        if isinstance(writer, GifWriter):
+            # one palette for all frames, from the busiest: the last, with the whole path
+            scene.show(int(idx[-1]), float(times[-1]))
+            writer.set_palette(scene.grab())
+        try:
+            for frame in _frames(scene, idx, times, progress):
+                writer.add(frame)
+        finally:
+            writer.close()
     return path
 
 
@@ -347,5 +347,5 @@ def snapshot(
         )
     scene.show(int(sample_indices(run.t, np.array([float(time)]))[0]), float(time))
     path.parent.mkdir(parents=True, exist_ok=True)
-    scene.fig.savefig(path, dpi=dpi)
+    run_folder.save_figure(scene.fig, path, dpi=dpi)
     return path

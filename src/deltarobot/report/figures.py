@@ -18,6 +18,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 from matplotlib.figure import Figure
 
+from ..run_folder import save_figure
 from ..sim.result import SimulationResult
 
 MM = 1e3
@@ -26,7 +27,7 @@ JOINTS = ("joint 1", "joint 2", "joint 3")
 
 def _save(fig: Figure, path: Path) -> Path:
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path
 

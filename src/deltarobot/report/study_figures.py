@@ -20,6 +20,8 @@ import numpy as np
 from matplotlib.figure import Figure
 from numpy.typing import ArrayLike
 
+from ..run_folder import save_figure
+
 #: display scale and unit of a metric column, by its name's start
 _UNITS = (
     ("rms_joint_error_rad", 1e3, "mrad"),
@@ -52,7 +54,7 @@ def _save(fig: Figure, path: Path) -> Path:
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path
 

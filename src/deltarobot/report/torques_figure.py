@@ -12,6 +12,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 from numpy.typing import NDArray
 
+from ..run_folder import save_figure
+
 
 def torques_figure(
     t: NDArray[np.float64],
@@ -61,6 +63,6 @@ def torques_figure(
     axes[-1].set_xlabel("time [s]")
     fig.tight_layout()
     out = Path(path)
-    fig.savefig(out, dpi=110)
+    save_figure(fig, out, dpi=110)
     plt.close(fig)
     return out

@@ -7,6 +7,7 @@ ffmpeg); gif needs only Pillow (:mod:`deltarobot.report.gif`).
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -32,36 +33,43 @@ def resolve_format(fmt: str | None, out: str | Path | None) -> str:
 
 
 class Mp4Writer:
-    """Writes H.264 mp4 frame by frame through imageio-ffmpeg."""
+    """Writes H.264 mp4 frame by frame through imageio-ffmpeg (its ffmpeg reads the frames
+    from a pipe); the container is named, so any file name will do (a ``.part`` one)."""
 
     def __init__(self, out: Path, fps: float) -> None:
         try:
-            import imageio.v2 as iio
-            import imageio_ffmpeg  # noqa: F401  (ships the ffmpeg binary)
+            import imageio_ffmpeg  # ships the ffmpeg binary
         except ImportError as exc:
             raise MissingExtraError(
                 f"writing mp4 needs imageio and imageio-ffmpeg ({exc.name} is missing): "
                 f"{VIDEO_EXTRA}"
             ) from None
-        self._writer = iio.get_writer(
-            out,
-            format="FFMPEG",
-            mode="I",
-            fps=fps,
-            codec="libx264",
-            pixelformat="yuv420p",
-            quality=7,
-            macro_block_size=16,
-            ffmpeg_log_level="error",
-            # 2.5x less encoding time than the default "medium", same file size here
-            output_params=["-preset", "veryfast"],
-        )
+        self._open = imageio_ffmpeg.write_frames
+        self._out, self._fps = out, fps
+        self._writer: Any = None
 
     def add(self, frame: NDArray[np.uint8]) -> None:
-        self._writer.append_data(frame)
+        if self._writer is None:
+            h, w = frame.shape[:2]
+            self._writer = self._open(
+                str(self._out),
+                (w, h),
+                fps=self._fps,
+                codec="libx264",
+                pix_fmt_out="yuv420p",
+                quality=7,
+                macro_block_size=16,
+                ffmpeg_log_level="error",
+                # 2.5x less encoding time than the default "medium", same file size here
+                output_params=["-preset", "veryfast", "-f", "mp4"],
+            )
+            self._writer.send(None)  # start ffmpeg
+        self._writer.send(np.ascontiguousarray(frame))
 
     def close(self) -> None:
-        self._writer.close()
+        if self._writer is not None:
+            self._writer.close()
+            self._writer = None
 
 
 def open_writer(fmt: str, path: Path, fps: float) -> Mp4Writer | GifWriter:

@@ -24,6 +24,7 @@ from matplotlib.collections import QuadMesh
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Rectangle
 
+from ..run_folder import save_figure
 from ..workspace import Cylinder, Workspace
 
 MM = 1e3
@@ -144,6 +145,6 @@ def plot_workspace(ws: Workspace, out_dir: str | Path, dpi: int = 120) -> list[P
     ):
         fig = build(ws)
         path = out / name
-        fig.savefig(path, dpi=dpi)
+        save_figure(fig, path, dpi=dpi)
         paths.append(path)
     return paths
