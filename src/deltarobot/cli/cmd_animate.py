@@ -3,9 +3,27 @@
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
-from ._args import add_command, finite_float, positive_float
+from .. import _validate
+from ..report.frame_timing import FPS_RANGE, SPEED_RANGE
+from ..report.scene import DPI_RANGE
+from ._args import add_command, finite_float
+
+
+def _within(bounds: tuple[float, float]) -> Callable[[str], float]:
+    """A converter to a finite float in ``bounds`` (argparse names the option)."""
+
+    def convert(text: str) -> float:
+        try:
+            return _validate.real(float(text), "", low=bounds[0], high=bounds[1])
+        except ValueError as exc:  # "must be a finite number in [1, 240], got inf"
+            raise argparse.ArgumentTypeError(str(exc).strip()) from None
+
+    convert.__name__ = "number"
+    return convert
 
 
 def register(subparsers: Any) -> None:
@@ -23,16 +41,23 @@ def register(subparsers: Any) -> None:
         "--views", type=int, choices=(1, 2, 4), default=4, help="number of views (default 4)"
     )
     parser.add_argument(
-        "--fps", type=positive_float, default=25.0, help="frames per second of video (default 25)"
+        "--fps",
+        type=_within(FPS_RANGE),
+        default=25.0,
+        help=f"frames per second of video, {FPS_RANGE[0]:g} to {FPS_RANGE[1]:g} (default 25)",
     )
     parser.add_argument(
         "--speed",
-        type=positive_float,
+        type=_within(SPEED_RANGE),
         default=1.0,
-        help="simulated seconds per second of video (default 1)",
+        help=f"simulated seconds per second of video, {SPEED_RANGE[0]:g} to {SPEED_RANGE[1]:g} "
+        "(default 1)",
     )
     parser.add_argument(
-        "--dpi", type=positive_float, default=100.0, help="resolution (default 100: 1024x960 px)"
+        "--dpi",
+        type=_within(DPI_RANGE),
+        default=100.0,
+        help=f"resolution, {DPI_RANGE[0]:g} to {DPI_RANGE[1]:g} (default 100: 1024x960 px)",
     )
     parser.add_argument(
         "--out",
@@ -56,17 +81,19 @@ def run(args: argparse.Namespace) -> int:
     Render the robot of a simulation run directory (timeseries.csv and robot.json) in
     1, 2 or 4 views (3-D isometric, front XZ, side YZ, top XY) with the desired path and
     the actual path traced so far. mp4 needs the video extra: pip install
-    'deltarobot[video]'.
+    'deltarobot[video]'. The file is written as FILE.part and renamed once whole.
     """
-    from pathlib import Path
-
     from ..report import animation
+    from ..report.outputs import sigterm_as_exit
 
-    if args.snapshot is not None:
-        out = args.out if args.out is not None else Path(args.run_dir) / "snapshot.png"
-        path = animation.snapshot(args.run_dir, args.snapshot, out, views=args.views, dpi=args.dpi)
-    else:
-        options = {k: getattr(args, k) for k in ("out", "fmt", "views", "fps", "speed", "dpi")}
-        path = animation.animate_run(args.run_dir, **options, progress=not args.no_progress)
+    with sigterm_as_exit():  # SIGTERM, like Ctrl-C, removes the unfinished .part file
+        if args.snapshot is not None:
+            out = args.out if args.out is not None else Path(args.run_dir) / "snapshot.png"
+            path = animation.snapshot(
+                args.run_dir, args.snapshot, out, views=args.views, dpi=args.dpi
+            )
+        else:
+            options = {k: getattr(args, k) for k in ("out", "fmt", "views", "fps", "speed", "dpi")}
+            path = animation.animate_run(args.run_dir, **options, progress=not args.no_progress)
     print(path)
     return 0

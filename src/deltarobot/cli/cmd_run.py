@@ -19,11 +19,15 @@ def _run(args: argparse.Namespace) -> int:
     """run a scenario (default: the thesis experiment) and save data, figures, report
 
     Simulate a scenario, print its metrics and write timeseries.csv, metrics.json,
-    figures and report.md into --out (default: a new folder under runs/).
+    figures and report.md into --out (default: a new folder under runs/). A folder that
+    holds a run already is refused unless --overwrite.
     """
+    from ..report import outputs
     from ..report.run_report import save_run
 
     sc = scenario_from_args(args, controller=args.controller)
+    out = Path(args.out) if args.out else default_out(sc, sc.controller_name)
+    created = outputs.prepare_folder(out, overwrite=args.overwrite)  # before simulating
     timing = sc.timing
     control_text = (
         f"sampled at {1e3 * timing.control_period:g} ms" if timing.sampled else "continuous control"
@@ -33,11 +37,18 @@ def _run(args: argparse.Namespace) -> int:
         f"{control_text}, {sc.duration:g} s at dt = {timing.step:g} s"
     )
 
-    result = simulate(sc)
-    for note in result.info["notes"]:
-        print(f"  note: {note}")
-    out = Path(args.out) if args.out else default_out(sc, sc.controller_name)
-    save_run(result, sc, out)
+    with outputs.sigterm_as_exit():
+        try:
+            result = simulate(sc)
+        except BaseException:
+            outputs.remove_if_empty(created, out)
+            raise
+        for note in result.info["notes"]:
+            print(f"  note: {note}")
+        try:
+            save_run(result, sc, out)
+        except OSError as exc:
+            raise outputs.write_failed(exc, out) from None
     print(metrics_text({sc.controller_name: result.metrics}))
     for claim in precision_claims(result.metrics):
         mark = "holds" if claim.holds else "does not hold"
@@ -59,8 +70,7 @@ def _compare(args: argparse.Namespace) -> int:
 
     One table and overlay figures (thesis Figs. 5.24-5.27).
     """
-    from ..report.figures import compare_figures
-    from ..report.tables import markdown_table
+    from ..report import outputs
 
     base = scenario_from_args(args)
     names = [n.strip() for n in args.controllers.split(",") if n.strip()]
@@ -70,11 +80,30 @@ def _compare(args: argparse.Namespace) -> int:
             f"--controllers: unknown {unknown or 'empty list'}; "
             f"choose from {', '.join(control.NAMES)}"
         )
-    results = {}
-    for name in names:
-        results[name] = simulate(base.with_controller(name))
     out = Path(args.out) if args.out else default_out(base, "compare")
-    out.mkdir(parents=True, exist_ok=True)
+    # before simulating; --overwrite clears an earlier comparison's per-controller folders
+    created = outputs.prepare_folder(out, overwrite=args.overwrite, subfolders=control.NAMES)
+    with outputs.sigterm_as_exit():
+        results = {}
+        try:
+            for name in names:
+                results[name] = simulate(base.with_controller(name))
+        except BaseException:
+            outputs.remove_if_empty(created, out)
+            raise
+        try:
+            _write_comparison(base, results, out)
+        except OSError as exc:
+            raise outputs.write_failed(exc, out, names) from None
+    print(f"figures and tables in {out}/")
+    return 0
+
+
+def _write_comparison(base: Scenario, results: dict[str, Any], out: Path) -> None:
+    from ..report.figures import compare_figures
+    from ..report.tables import markdown_table
+    from ..run_folder import write_text
+
     for name, res in results.items():
         res.save(out / name)
     compare_figures(list(results.values()), list(results), out)
@@ -90,18 +119,16 @@ def _compare(args: argparse.Namespace) -> int:
             line += f"; do not hold: {', '.join(missed)}"
         verdicts.append(line)
         print("  " + line)
-    (out / "compare.md").write_text(
+    write_text(
+        out / "compare.md",
         f"# Comparison on `{base.name}`\n\n"
         + markdown_table(header, rows)
         + "\n\n"
         + "\n".join(f"- {v}" for v in verdicts)
         + "\n\n"
         + "Chattering is the mean total variation of τ per second over t ≥ 2 s; compare "
-        "controllers at equal precision (`deltarobot pareto`).\n"
+        "controllers at equal precision (`deltarobot pareto`).\n",
     )
-
-    print(f"figures and tables in {out}/")
-    return 0
 
 
 def _scenarios(args: argparse.Namespace) -> int:
@@ -129,6 +156,7 @@ def register(sub: Any) -> None:
         "where they are gains of it, else replaced with a note)",
     )
     p.add_argument("--out", metavar="DIR", help="output folder")
+    _overwrite_option(p)
 
     p = add_command(sub, "compare", _compare)
     add_scenario_options(p)
@@ -138,9 +166,19 @@ def register(sub: Any) -> None:
         help="comma-separated controller names (default: anftsmc,csmc,csmc-thesis)",
     )
     p.add_argument("--out", metavar="DIR", help="output folder")
+    _overwrite_option(p)
 
     p = add_command(sub, "scenarios", _scenarios)
     p.add_argument("--show", metavar="NAME", help="print one scenario as TOML")
+
+
+def _overwrite_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace a run already in --out: first remove the files that run wrote "
+        "(its data, figures, report; docs/guarantees.md), nothing else",
+    )
 
 
 def drive_lines(m: Any, scenario: Scenario) -> list[str]:

@@ -8,10 +8,12 @@ from pathlib import Path
 
 from ..errors import MissingExtraError
 from ..metrics import Metrics
+from ..run_folder import write_text
 from ..scenarios import PlantKind, Scenario, load_with_overrides
 from ..sim import simulate
 from ..sim.result import SimulationResult
 from .figures import compare_figures
+from .outputs import check_folder
 from .tables import (
     CLAIM_CONVERGENCE_S,
     CLAIM_JOINT_RMS_RAD,
@@ -88,7 +90,7 @@ def reproduce(
     change every run's scenario.
     """
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    check_folder(out)  # before the runs: an unusable folder is reported at once
     results: dict[str, SimulationResult] = {}
     skipped = []
     for label, scenario, controller, plant in RUNS:
@@ -145,5 +147,5 @@ def reproduce(
     ]
     lines += [f"- {line}" for line in skipped]
     text = "\n".join(lines)
-    (out / "reproduce.md").write_text(text)
+    write_text(out / "reproduce.md", text)
     return Reproduction(results, text)
