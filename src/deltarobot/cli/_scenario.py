@@ -9,6 +9,7 @@ reported as it would be from a file; ``--controller`` (where a command has it) t
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 import time
 from pathlib import Path
@@ -91,10 +92,29 @@ def scenario_from_args(args: argparse.Namespace, controller: str | None = None) 
     return sc
 
 
+#: the longest slug :func:`safe_slug` returns
+SLUG_LENGTH = 64
+
+
+def safe_slug(text: str, limit: int = SLUG_LENGTH) -> str:
+    """``text`` as one harmless file-name component (docs/guarantees.md).
+
+    Only ASCII letters, digits, ``-``, ``_`` and ``.`` are kept: every run of other
+    characters (``/``, ``\\``, spaces, NUL, non-ASCII) and every ``..`` becomes one ``-``;
+    no leading or trailing ``.`` or ``-``; at most ``limit`` characters; ``"unnamed"``
+    when nothing is left. ``"x/../../../ESCAPED"`` becomes ``"x-ESCAPED"``.
+    """
+    slug = re.sub(r"[^A-Za-z0-9_.-]+", "-", str(text))
+    slug = re.sub(r"\.{2,}", "-", slug)
+    slug = re.sub(r"-{2,}", "-", slug).strip(".-")[:limit].rstrip(".-")
+    return slug or "unnamed"
+
+
 def default_out(scenario: Scenario, tag: str) -> Path:
-    """A fresh run folder under ``runs/``."""
+    """A fresh run folder under ``runs/``: ``runs/<stamp>-<name>-<tag>``, the scenario's
+    name and the tag reduced to :func:`safe_slug`, so the folder stays under ``runs/``."""
     stamp = time.strftime("%Y%m%d-%H%M%S")
-    base = Path("runs") / f"{stamp}-{scenario.name}-{tag}"
+    base = Path("runs") / f"{stamp}-{safe_slug(scenario.name)}-{safe_slug(tag)}"
     path, n = base, 1
     while path.exists():
         n += 1
