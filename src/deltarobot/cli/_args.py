@@ -97,6 +97,17 @@ def float_above(low: float) -> Callable[[str], float]:
     return convert
 
 
+def float_within(low: float, high: float) -> Callable[[str], float]:
+    """A converter to a finite float in ``[low, high]`` (argparse names the option)."""
+
+    def convert(text: str) -> float:
+        value = _float(text)
+        return float(_checked(lambda: _validate.real(value, "", low=low, high=high)))
+
+    convert.__name__ = "number"
+    return convert
+
+
 def finite_float(text: str) -> float:
     """A finite number (a position, a time)."""
     value = _float(text)
@@ -132,7 +143,7 @@ positive_int = int_at_least(1)
 
 def steady_duration(text: str) -> float:
     """``--duration``: a number of seconds long enough for the steady-state metrics."""
-    value = _float(text)
+    value = _float(text)  # nan, inf and 1e400 are refused there as not finite
     try:
         return _validate.real(value, "", low=T_STEADY, low_open=True)
     except ValueError:
