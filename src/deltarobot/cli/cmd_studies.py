@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import logging
 import sys
 from pathlib import Path
 from typing import Any
@@ -33,7 +34,9 @@ def _common(p: argparse.ArgumentParser, *, vary: bool = True, resume: bool = Tru
         p.add_argument(
             "--resume",
             action="store_true",
-            help="complete the study already in --out (runs already there are not repeated)",
+            help="complete the study already in --out (runs already there are not repeated; "
+            "duplicate rows are dropped, damaged or conflicting ones set aside into "
+            "results.rejected.csv and run again); one process at a time per folder",
         )
     p.add_argument(
         "--chunk", type=positive_int, default=32, help="runs per compiled batch (default 32)"
@@ -66,6 +69,12 @@ def _run_with_backend(args: argparse.Namespace, folder: Path, fn: Any, **kwargs:
     from ..studies.backends import get_backend
 
     backend = get_backend(args.backend, address=args.ray_address)
+    # what a --resume repaired in the results file: one line on stderr, as it happens
+    log = logging.getLogger("deltarobot.studies")
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("%(message)s"))
+    log.addHandler(handler)
+    propagate, log.propagate = log.propagate, False
     try:
         return fn(backend=backend, chunk=args.chunk, progress=not args.no_progress, **kwargs)
     except KeyboardInterrupt:
@@ -77,6 +86,8 @@ def _run_with_backend(args: argparse.Namespace, folder: Path, fn: Any, **kwargs:
         )
         raise
     finally:
+        log.removeHandler(handler)
+        log.propagate = propagate
         backend.close()
 
 

@@ -26,7 +26,8 @@ from ..scenarios import Scenario
 from . import store as _store
 from .backends import Backend
 from .batch import DEFAULT_CHUNK
-from .errors import StudyError
+from .errors import StudyError, check_list, study_seed
+from .lock import study_lock
 from .plans import METRIC_COLUMNS, MonteCarloPlan, Plan, metric_columns
 from .runner import Progress, run_study
 from .sampling import VarySpec, parse_vary, spec_texts
@@ -194,7 +195,7 @@ def save_scenarios(
         for key, value in prep.params.items():
             lines.append(f"# {key} = {value!r}")
         path = folder / f"run-{index}.toml"
-        path.write_text("\n".join(lines) + "\n\n" + job.scenario.to_toml())
+        _store.atomic_write_text(path, "\n".join(lines) + "\n\n" + job.scenario.to_toml())
         paths.append(path)
     return paths
 
@@ -320,14 +321,37 @@ def run_montecarlo(
     Raises
     ------
     StudyError
-        Bad ``vary``, ``n``, ``chunk`` or ``rank_by``; existing results without
-        ``resume``; ``resume`` of a different study.
+        Bad ``vary`` (a list is needed: a single string is refused), ``seed`` (a whole
+        number >= 0; ``1.5`` is refused, not truncated), ``n``, ``chunk`` or
+        ``rank_by``; existing results without ``resume``; ``resume`` of a different
+        study or a damaged ``study.json``.
+    StudyLockedError
+        Another process is running a study in ``out``.
     """
     specs = _specs(vary)
-    plan = MonteCarloPlan(base, specs, int(seed), n)
+    seed = study_seed(seed)
+    plan = MonteCarloPlan(base, specs, seed, n)
     metrics = metric_columns(plan)  # with the drive's when the scenario has one
     _check_rank_by(rank_by, metrics)
     folder = Path(out)
+    with study_lock(folder):
+        return _run(plan, folder, resume, backend, chunk, progress, worst, rank_by, figures)
+
+
+def _run(
+    plan: MonteCarloPlan,
+    folder: Path,
+    resume: bool,
+    backend: Backend | None,
+    chunk: int,
+    progress: bool,
+    worst: int,
+    rank_by: str,
+    figures: bool,
+) -> MonteCarloResult:
+    """The study, with ``folder`` locked."""
+    base, specs, seed = plan.base, plan.specs, plan.seed
+    metrics = metric_columns(plan)
     rows, prog = run_study(
         plan,
         folder,
@@ -346,13 +370,15 @@ def run_montecarlo(
     figs: list[Path] = []
     if figures:
         figs = draw_figures(rows, folder / "figures")
-    (folder / "report.md").write_text(
-        report_markdown(base, specs, int(seed), rows, summary, worst_paths, prog, figs)
+    _store.atomic_write_text(
+        folder / "report.md",
+        report_markdown(base, specs, seed, rows, summary, worst_paths, prog, figs),
     )
     return MonteCarloResult(folder, rows, summary, worst_paths, prog)
 
 
 def _specs(vary: Sequence[str] | Sequence[VarySpec]) -> tuple[VarySpec, ...]:
+    check_list(vary, "vary", "['mass_scale=0.1']")
     if all(isinstance(v, VarySpec) for v in vary):
         return tuple(v for v in vary if isinstance(v, VarySpec))
     if all(isinstance(v, str) for v in vary):
@@ -372,6 +398,8 @@ def draw_figures(rows: Sequence[Mapping[str, Any]], folder: Path) -> list[Path]:
         "RMS torque": [f"rms_torque_Nm_{j}" for j in "123"],
     }
     return [
-        F.histograms(rows, HISTOGRAM_COLUMNS, folder / "histograms.png"),
-        F.boxplots(rows, groups, folder / "boxplots.png"),
+        _store.atomic_figure(
+            lambda p: F.histograms(rows, HISTOGRAM_COLUMNS, p), folder / "histograms.png"
+        ),
+        _store.atomic_figure(lambda p: F.boxplots(rows, groups, p), folder / "boxplots.png"),
     ]

@@ -14,6 +14,7 @@ which family dominates over which range of RMS, and by how much.
 from __future__ import annotations
 
 import csv
+import io
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -28,7 +29,10 @@ from ..scenarios import Scenario
 from .backends import Backend
 from .batch import DEFAULT_CHUNK
 from .cost import CostWeights
-from .errors import StudyError
+from .errors import StudyError, check_list, study_seed
+from .lock import study_lock
+from .sampling import parse_vary, spec_texts
+from .store import atomic_figure, atomic_write_text, check_fresh, write_definition
 from .sweep import Axis, SweepResult, parse_axis, run_sweep
 
 #: the gains swept per family when no --grid names that family
@@ -218,6 +222,10 @@ def run_pareto(
     StudyError
         Unknown controller, bad grid or vary option, or existing results without resume.
     """
+    check_list(controllers, "controllers", "['anftsmc', 'csmc']")
+    check_list(grid, "grid", "['csmc.k_s=0.5:8:5:log']")
+    check_list(vary, "vary", "['mass_scale=0.1']")
+    seed = study_seed(seed)
     names = [c.strip() for c in controllers if c.strip()]
     unknown = [n for n in names if n not in control.NAMES]
     if unknown or not names:
@@ -229,6 +237,58 @@ def run_pareto(
         raise StudyError("--controllers: a family is named twice")
     axes = split_grids(names, grid)
     folder = Path(out)
+    with study_lock(folder):
+        return _run(
+            base,
+            names,
+            axes,
+            n_samples,
+            vary,
+            seed,
+            folder,
+            resume,
+            backend,
+            chunk,
+            progress,
+            figures,
+        )
+
+
+def _run(
+    base: Scenario,
+    names: Sequence[str],
+    axes: Mapping[str, Sequence[Axis]],
+    n_samples: int,
+    vary: Sequence[str],
+    seed: int,
+    folder: Path,
+    resume: bool,
+    backend: Backend | None,
+    chunk: int,
+    progress: bool,
+    figures: bool,
+) -> ParetoResult:
+    """The fronts, with ``folder`` locked."""
+    if not resume:
+        for fam in names:
+            check_fresh(folder / fam)
+    write_definition(
+        folder,
+        "pareto",
+        {
+            "scenario": base.to_dict(),
+            "controllers": list(names),
+            "grid": {
+                fam: [{"key": a.key, "values": list(a.values), "log": a.log} for a in axes[fam]]
+                for fam in names
+            },
+            "samples": n_samples,
+            "vary": spec_texts(parse_vary(vary)),
+            "seed": seed,
+        },
+        resume=resume,
+        ignore=(),
+    )
     sweeps: dict[str, SweepResult] = {}
     for fam in names:
         sweeps[fam] = run_sweep(
@@ -265,45 +325,47 @@ def run_pareto(
     if figures:
         from ..report.study_figures import pareto as draw
 
-        fig = draw(
-            plot, folder / "pareto.png", title=f"Precision against chattering on {base.name}"
+        fig = atomic_figure(
+            lambda p: draw(plot, p, title=f"Precision against chattering on {base.name}"),
+            folder / "pareto.png",
         )
     result = ParetoResult(folder, sweeps, fronts, dom)
-    (folder / "pareto.md").write_text(report_markdown(base, result, axes, n_samples, vary, fig))
+    atomic_write_text(
+        folder / "pareto.md", report_markdown(base, result, axes, n_samples, vary, fig)
+    )
     return result
 
 
 def write_fronts(fronts: Mapping[str, Sequence[Mapping[str, Any]]], path: Path) -> Path:
     """``fronts.csv``: family, point, gains (as ``key=value;…``), RMS, chattering, cost."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f, lineterminator="\n")
-        w.writerow(
-            [
-                "family",
-                "point",
-                "gains",
-                "rms_joint_error_rad",
-                "chattering_Nm_per_s",
-                "peak_torque_Nm",
-                "cost",
-            ]
-        )
-        for fam, pts in fronts.items():
-            for p in pts:
-                gains = ";".join(f"{k}={p[k]!r}" for k in p if k not in _SUMMARY_KEYS)
-                w.writerow(
-                    [
-                        fam,
-                        p["point"],
-                        gains,
-                        repr(p["rms_joint_error_rad"]),
-                        repr(p["chattering_Nm_per_s"]),
-                        repr(p["peak_torque_Nm"]),
-                        repr(p["cost"]),
-                    ]
-                )
-    return path
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(
+        [
+            "family",
+            "point",
+            "gains",
+            "rms_joint_error_rad",
+            "chattering_Nm_per_s",
+            "peak_torque_Nm",
+            "cost",
+        ]
+    )
+    for fam, pts in fronts.items():
+        for p in pts:
+            gains = ";".join(f"{k}={p[k]!r}" for k in p if k not in _SUMMARY_KEYS)
+            w.writerow(
+                [
+                    fam,
+                    p["point"],
+                    gains,
+                    repr(p["rms_joint_error_rad"]),
+                    repr(p["chattering_Nm_per_s"]),
+                    repr(p["peak_torque_Nm"]),
+                    repr(p["cost"]),
+                ]
+            )
+    return atomic_write_text(path, buf.getvalue())
 
 
 _SUMMARY_KEYS = {

@@ -23,7 +23,7 @@ from ..metrics import Metrics
 from ..scenarios import Scenario
 from ..sim.spec import build_spec
 from .batch import Job, Outcome, check_batchable, run_jobs, shared_reference
-from .errors import StudyError
+from .errors import StudyError, study_seed
 from .gains import check_keys, scenario_with_gains
 from .sampling import VarySpec, check_specs, parameter_columns, sample
 
@@ -180,6 +180,7 @@ class MonteCarloPlan:
 
     def __post_init__(self) -> None:
         integer(self.n, "--n", low=1, error=StudyError)
+        study_seed(self.seed)
         check_batchable(self.base)
         check_specs(self.base, self.specs)
 
@@ -223,6 +224,7 @@ class GainPlan:
         if not self.points:
             raise StudyError("a gain study needs at least one gain point")
         integer(self.n_samples, "--samples", low=1, error=StudyError)
+        study_seed(self.seed)
         keys = tuple(dict(self.points[0]))
         for point in self.points:
             check_keys(self.controller, self.controller_name, dict(point))

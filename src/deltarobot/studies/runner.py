@@ -2,13 +2,16 @@
 
 :func:`execute` sends the chunks of a plan (:mod:`.plans`) to a backend
 (:mod:`.backends`), appending each chunk's rows as it arrives, with a progress bar;
-:func:`run_study` writes the study's definition first and returns every row. The plans,
+:func:`run_study` locks the study folder (:mod:`.lock`), writes the study's definition
+first, checks what a resume reads (:class:`~.store.ResultStore`, which logs what it
+repaired in one line on the ``deltarobot.studies`` logger) and returns every row. The plans,
 their columns and :func:`run_chunk` live in :mod:`.plans` and are importable from here
 too.
 """
 
 from __future__ import annotations
 
+import logging
 import math
 import time
 from collections.abc import Mapping, Sequence
@@ -16,6 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from . import lock as _lock
 from . import store as _store
 from .backends import Backend, LocalBackend
 from .batch import DEFAULT_CHUNK
@@ -36,6 +40,7 @@ from .plans import (
 __all__ = [
     "BASE_COLUMNS",
     "METRIC_COLUMNS",
+    "STATUSES",
     "SUMMARY_COLUMNS",
     "GainPlan",
     "MonteCarloPlan",
@@ -46,6 +51,7 @@ __all__ = [
     "columns",
     "execute",
     "metric_values",
+    "result_kinds",
     "run_chunk",
     "run_study",
 ]
@@ -61,6 +67,7 @@ class Progress:
     wall_s: float = 0.0
     simulated_s: float = 0.0
     dropped_partial: bool = False
+    repairs: str = ""  #: what resuming repaired in the results file, one line ('' if nothing)
 
     @property
     def throughput(self) -> float:
@@ -105,6 +112,7 @@ def execute(
     pending = [i for i in range(plan.n_runs) if i not in done]
     report = Progress(plan.n_runs, plan.n_runs - len(pending))
     report.dropped_partial = results.dropped_partial
+    report.repairs = results.repairs
     duration = _duration(plan)
     start = time.perf_counter()
     bar = tqdm(
@@ -144,6 +152,29 @@ def _duration(plan: Plan) -> float:
     return float(base.duration) if base is not None else 0.0
 
 
+def result_kinds(plan: Plan) -> tuple[dict[str, str], dict[str, tuple[str, ...]]]:
+    """What each results column of ``plan`` must hold (checked on resume): whole numbers
+    (index, seed, code), a status, numbers (nan and inf allowed: stop time, metrics) and
+    finite numbers (the sampled or swept parameters)."""
+    kinds = {c: _store.FINITE for c in plan.param_columns}
+    kinds.update({c: _store.NUMBER for c in columns(plan) if c not in kinds})
+    kinds.update(
+        index=_store.INT,
+        seed=_store.INT,
+        code=_store.INT,
+        status=_store.TEXT,
+        reason=_store.TEXT,
+        stopped_at_s=_store.NUMBER,
+    )
+    return kinds, {"status": STATUSES}
+
+
+#: the values of the ``status`` column
+STATUSES = ("ok", "diverged", "invalid")
+
+log = logging.getLogger("deltarobot.studies")
+
+
 def run_study(
     plan: Plan,
     out: Path,
@@ -157,15 +188,33 @@ def run_study(
     results_name: str = _store.RESULTS,
     ignore: Sequence[str] = ("n",),
 ) -> tuple[list[dict[str, Any]], Progress]:
-    """Write ``study.json``, run what ``out/results.csv`` lacks, return every row by index.
+    """Lock ``out``, write ``study.json``, run what ``out/results.csv`` lacks, return
+    every row by index.
+
+    On resume, rows that were repaired (see :class:`~.store.ResultStore`) are run
+    again, the file is rewritten by index at the end, and the repair is logged (one
+    line, warning level, logger ``deltarobot.studies``) and kept in
+    :attr:`Progress.repairs`.
 
     Raises
     ------
     StudyError
-        Results exist and ``resume`` is false, or ``resume`` finds a different study.
+        Results exist and ``resume`` is false, ``resume`` finds a different study or a
+        damaged ``study.json``.
+    StudyLockedError
+        Another process is running a study in ``out``.
     """
     out = Path(out)
-    _store.write_definition(out, kind, definition, resume=resume, ignore=ignore)
-    results = _store.ResultStore(out / results_name, columns(plan), resume=resume)
-    report = execute(plan, results, backend, chunk, progress, desc=kind)
-    return [r for r in results.sorted_rows() if int(r["index"]) < plan.n_runs], report
+    with _lock.study_lock(out):
+        _store.write_definition(out, kind, definition, resume=resume, ignore=ignore)
+        kinds, allowed = result_kinds(plan)
+        results = _store.ResultStore(
+            out / results_name, columns(plan), resume=resume, kinds=kinds, allowed=allowed
+        )
+        if results.repairs:
+            log.warning("deltarobot %s --resume %s: %s", kind, out, results.repairs)
+        report = execute(plan, results, backend, chunk, progress, desc=kind)
+        if results.duplicates or results.rejected:
+            results.rewrite_sorted()  # reruns were appended last: back to index order
+        rows = [r for r in results.sorted_rows() if int(r["index"]) < plan.n_runs]
+    return rows, report

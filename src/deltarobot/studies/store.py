@@ -2,13 +2,29 @@
 
 ``results.csv`` has one row per run, keyed by its ``index``; each chunk is appended,
 flushed and ``fsync``-ed, so an interrupted study (Ctrl-C, a killed process, a lost
-machine) keeps every chunk that finished. On resume the file is read back; a last line
-without its newline (the write that was cut) is dropped and the file truncated to the
-last whole row, rows already present are skipped, and nothing is run twice.
+machine) keeps every chunk that finished. On resume the file is read back and checked:
 
-``study.json`` holds the study's definition; resuming checks that it is the same study.
-Floats are written with ``repr`` (shortest round-trip form), so the same study gives
-the same file byte for byte, however it was chunked or interrupted.
+* a last line without its newline (the write that was cut) is dropped;
+* a row repeated exactly (the same index, the same cells) is kept once;
+* a damaged row (a short or long row, an index that is not a whole number >= 0, a
+  value that does not read as its column's type, e.g. a non-finite seed or a text
+  where a number is required) and every version of an index whose rows conflict are
+  set aside, appended to ``results.rejected.csv`` (line number, reason, the raw line),
+  and those runs are run again.
+
+When anything was repaired the file is rewritten (atomically) with the rows kept, and
+:attr:`ResultStore.repairs` says what was done in one line. Rows already present are
+skipped, and nothing is run twice.
+
+``study.json`` holds the study's definition; resuming checks that it is the same study
+(the same kind, the same definition; a damaged file is an error naming it). Floats are
+written with ``repr`` (shortest round-trip form), so the same study gives the same file
+byte for byte, however it was chunked or interrupted.
+
+Every whole file a study writes (``study.json``, the summaries, reports, scenarios,
+figures, the header of a fresh ``results.csv``) is written to a temporary name in the
+same folder, fsync-ed and renamed (:func:`atomic_write_text`, :func:`atomic_output`),
+so it is either whole or absent.
 """
 
 from __future__ import annotations
@@ -16,8 +32,11 @@ from __future__ import annotations
 import csv
 import io
 import json
+import math
 import os
-from collections.abc import Iterable, Mapping, Sequence
+import tempfile
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +45,78 @@ from .errors import StudyError
 RESULTS = "results.csv"
 DEFINITION = "study.json"
 FORMAT_VERSION = 1
+_RESULT_FILES = (RESULTS, "evaluations.csv")  # the row files of the study kinds
+
+#: column kinds a :class:`ResultStore` checks on resume
+INT, FINITE, NUMBER, TEXT = "int", "finite", "number", "text"
+
+
+# --- whole files ------------------------------------------------------------------------
+
+
+def _fsync_dir(folder: Path) -> None:
+    try:
+        fd = os.open(folder, os.O_RDONLY | os.O_DIRECTORY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+@contextmanager
+def atomic_output(path: Path | str) -> Iterator[Path]:
+    """A temporary path beside ``path`` (same folder, same suffix) to write; renamed to
+    ``path`` when the block ends without an exception, removed otherwise.
+
+    The block must close what it wrote; the file is fsync-ed before the rename.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp_name = tempfile.mkstemp(
+        prefix=f".{path.stem}.", suffix=f".tmp{path.suffix}", dir=path.parent
+    )
+    os.close(fd)
+    tmp = Path(tmp_name)
+    try:
+        yield tmp
+        with open(tmp, "rb+") as f:
+            os.fsync(f.fileno())
+        os.chmod(tmp, 0o644 & ~_umask())
+        os.replace(tmp, path)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    _fsync_dir(path.parent)
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def atomic_write_text(path: Path | str, text: str) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` through a temporary file and a rename."""
+    path = Path(path)
+    with atomic_output(path) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+    return path
+
+
+def atomic_figure(draw: Callable[[Path], Any], path: Path | str) -> Path:
+    """``draw(tmp)`` saves a figure to a temporary path beside ``path`` (same suffix, so
+    the same format), which is then renamed to ``path``; ``path``."""
+    path = Path(path)
+    with atomic_output(path) as tmp:
+        draw(tmp)
+    return path
+
+
+# --- cells ------------------------------------------------------------------------------
 
 
 def _cell(value: Any) -> str:
@@ -52,6 +143,18 @@ def parse_cell(text: str) -> Any:
         return text
 
 
+def _bad_cell(kind: str, value: Any) -> str | None:
+    """Why ``value`` (parsed) is not of ``kind``, or None."""
+    number = isinstance(value, int | float) and not isinstance(value, bool)
+    if kind == INT:
+        return None if isinstance(value, int) else "not a whole number"
+    if kind == FINITE:
+        return None if number and math.isfinite(value) else "not a finite number"
+    if kind == NUMBER:
+        return None if number else "not a number"
+    return None
+
+
 class ResultStore:
     """The results CSV of one study: read back what exists, append chunks durably.
 
@@ -62,23 +165,43 @@ class ResultStore:
     columns : sequence of str
         Its columns; the first is ``index``.
     resume : bool
-        Keep existing rows (dropping a cut last line); otherwise an existing file with
-        rows is an error, so that nothing saved is overwritten.
+        Keep existing rows (dropping a cut last line, repairing duplicates and damaged
+        rows, see the module docstring); otherwise an existing file with rows is an
+        error, so that nothing saved is overwritten.
+    kinds : mapping, optional
+        Column name to :data:`INT`, :data:`FINITE`, :data:`NUMBER` or :data:`TEXT`,
+        checked on resume; ``index`` is always a whole number >= 0.
+    allowed : mapping, optional
+        Column name to the values it may hold (e.g. ``status``), checked on resume.
 
     Raises
     ------
     StudyError
-        The file has rows and ``resume`` is false, or its header differs from ``columns``,
-        or a row in the middle is malformed.
+        The file has rows and ``resume`` is false, or its header differs from
+        ``columns``, or it is not UTF-8 text.
     """
 
-    def __init__(self, path: Path, columns: Sequence[str], *, resume: bool) -> None:
+    def __init__(
+        self,
+        path: Path,
+        columns: Sequence[str],
+        *,
+        resume: bool,
+        kinds: Mapping[str, str] | None = None,
+        allowed: Mapping[str, Sequence[str]] | None = None,
+    ) -> None:
         if not columns or columns[0] != "index":
             raise StudyError("the first results column must be 'index'")
         self.path = Path(path)
         self.columns = list(columns)
+        self.kinds = {**dict(kinds or {}), "index": INT}
+        self.allowed = {k: set(v) for k, v in (allowed or {}).items()}
         self.rows: dict[int, dict[str, Any]] = {}
+        self._lines: dict[int, str] = {}  # each row's text, as in the file
         self.dropped_partial = False
+        self.duplicates = 0  #: exact repeats dropped on resume
+        self.rejected: list[tuple[int, str, str]] = []  #: (line, reason, text) set aside
+        self.rerun: set[int] = set()  #: indices whose rows were set aside
         if self.path.exists() and self.path.stat().st_size > 0:
             if not resume:
                 raise StudyError(
@@ -87,53 +210,166 @@ class ResultStore:
                 )
             self._load()
         else:
-            self.path.parent.mkdir(parents=True, exist_ok=True)
-            with open(self.path, "w", newline="") as f:
+            self._create()
+
+    @property
+    def rejected_path(self) -> Path:
+        """Where rows set aside go: ``results.rejected.csv`` beside ``results.csv``."""
+        return self.path.with_name(f"{self.path.stem}.rejected{self.path.suffix}")
+
+    @property
+    def repaired(self) -> bool:
+        """Whether resuming changed what the file held."""
+        return bool(self.dropped_partial or self.duplicates or self.rejected)
+
+    @property
+    def repairs(self) -> str:
+        """What resuming did to the file, in one line ('' if nothing)."""
+        parts = []
+        if self.dropped_partial:
+            parts.append("dropped a cut last line")
+        if self.duplicates:
+            parts.append(f"dropped {self.duplicates} exact duplicate row(s)")
+        if self.rejected:
+            runs = sorted(self.rerun)
+            shown = ", ".join(map(str, runs[:8])) + (", …" if len(runs) > 8 else "")
+            parts.append(
+                f"set aside {len(self.rejected)} damaged or conflicting row(s) into "
+                f"{self.rejected_path.name}" + (f" (run(s) {shown} will run again)" if runs else "")
+            )
+        return f"{self.path.name}: " + "; ".join(parts) if parts else ""
+
+    def _create(self) -> None:
+        """A fresh file holding the header, put in place only if none appeared meanwhile."""
+        folder = self.path.parent
+        folder.mkdir(parents=True, exist_ok=True)
+        fd, tmp_name = tempfile.mkstemp(prefix=f".{self.path.stem}.", suffix=".tmp", dir=folder)
+        tmp = Path(tmp_name)
+        try:
+            with os.fdopen(fd, "w", newline="") as f:
                 f.write(self._line(self.columns))
                 f.flush()
                 os.fsync(f.fileno())
+            os.chmod(tmp, 0o644 & ~_umask())
+            if self.path.exists():  # an empty file: replace it
+                os.replace(tmp, self.path)
+            else:
+                try:
+                    os.link(tmp, self.path)  # fails if another writer made it first
+                except FileExistsError:
+                    raise StudyError(
+                        f"{self.path} appeared while this study started (another process "
+                        "writes there); choose another --out folder"
+                    ) from None
+        finally:
+            tmp.unlink(missing_ok=True)
+        _fsync_dir(folder)
 
     def _line(self, cells: Iterable[Any]) -> str:
         buf = io.StringIO()
         csv.writer(buf, lineterminator="\n").writerow([_cell(c) for c in cells])
         return buf.getvalue()
 
+    def _check(self, cells: list[str]) -> str | None:
+        """Why a row is damaged, or None."""
+        if len(cells) != len(self.columns):
+            return f"{len(cells)} cells, expected {len(self.columns)}"
+        for col, text in zip(self.columns, cells, strict=True):
+            value = parse_cell(text)
+            kind = self.kinds.get(col)
+            why = _bad_cell(kind, value) if kind else None
+            if why is None and col == "index" and value < 0:
+                why = "negative"
+            if why is None and col in self.allowed and text not in self.allowed[col]:
+                why = f"not one of {sorted(self.allowed[col])}"
+            if why is not None:
+                return f"{col} {text!r}: {why}"
+        return None
+
     def _load(self) -> None:
         data = self.path.read_bytes()
         good = data.rfind(b"\n") + 1  # bytes up to the last whole line
         if good < len(data):
             self.dropped_partial = True
-        text = data[:good].decode("utf-8", errors="strict")
+        try:
+            text = data[:good].decode("utf-8", errors="strict")
+        except UnicodeDecodeError as exc:
+            raise StudyError(
+                f"{self.path} is not UTF-8 text ({exc.reason} at byte {exc.start}); it is "
+                "damaged (restore it or choose another --out)"
+            ) from None
         lines = text.split("\n")[:-1]
         if not lines:
             raise StudyError(f"{self.path} has no header line; remove it or choose another --out")
-        header = next(csv.reader([lines[0]]))
+        header = next(csv.reader([lines[0]]), [])
         if header != self.columns:
             raise StudyError(
                 f"{self.path} has columns {header[:6]}... that differ from this study's "
                 f"{self.columns[:6]}...; it is a different study (choose another --out)"
             )
-        keep = len(lines[0].encode()) + 1
+        seen: dict[int, tuple[int, str]] = {}  # index -> (line number, text) of its row
+        conflicts: dict[int, list[tuple[int, str]]] = {}
         for n, line in enumerate(lines[1:], start=2):
+            try:
+                cells = next(csv.reader([line]), [])
+            except csv.Error as exc:
+                self.rejected.append((n, f"unreadable: {exc}", line))
+                continue
+            why = self._check(cells)
+            if why is not None:
+                if n == len(lines) and len(cells) < len(self.columns):
+                    self.dropped_partial = True  # a cut last line that ends at a newline
+                    continue
+                index = parse_cell(cells[0]) if cells else None
+                if isinstance(index, int) and index >= 0:
+                    self.rerun.add(index)  # a run with a damaged row: run it again
+                self.rejected.append((n, why, line))
+                continue
+            index = int(cells[0])
+            if index in conflicts:
+                conflicts[index].append((n, line))
+            elif index in seen:
+                if seen[index][1] == line:
+                    self.duplicates += 1
+                else:
+                    conflicts[index] = [seen.pop(index), (n, line)]
+            else:
+                seen[index] = (n, line)
+        for index, versions in conflicts.items():
+            self.rerun.add(index)
+            for n, line in versions:
+                self.rejected.append((n, f"run {index} has {len(versions)} different rows", line))
+        self.rerun -= set(seen)  # a bad copy of a run that also has a good row: keep it
+        self.rejected.sort()
+        for index, (_, line) in sorted(seen.items(), key=lambda item: item[1][0]):
             cells = next(csv.reader([line]))
-            if len(cells) != len(self.columns):
-                if n == len(lines):  # a cut last line that happens to end at a newline
-                    self.dropped_partial = True
-                    break
-                raise StudyError(
-                    f"{self.path} line {n} has {len(cells)} cells, expected "
-                    f"{len(self.columns)}; the file is damaged"
-                )
-            row = {c: parse_cell(v) for c, v in zip(self.columns, cells, strict=True)}
-            index = int(row["index"])
-            if index not in self.rows:
-                self.rows[index] = row
-            keep += len(line.encode()) + 1
-        if self.dropped_partial:
-            with open(self.path, "r+b") as f:
-                f.truncate(keep)
-                f.flush()
-                os.fsync(f.fileno())
+            self.rows[index] = {c: parse_cell(v) for c, v in zip(self.columns, cells, strict=True)}
+            self._lines[index] = line + "\n"
+        if self.repaired:
+            self._set_aside()
+            kept = [seen[i][1] for i in sorted(seen, key=lambda i: seen[i][0])]
+            atomic_write_text(self.path, "\n".join([lines[0], *kept]) + "\n")
+
+    def _set_aside(self) -> None:
+        """Append the rejected rows to ``results.rejected.csv`` (atomically)."""
+        if not self.rejected:
+            return
+        old = ""
+        if self.rejected_path.exists():
+            old = self.rejected_path.read_text(encoding="utf-8", errors="replace")
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        if not old:
+            w.writerow(["line", "reason", "row"])
+        for n, why, line in self.rejected:
+            w.writerow([n, why, line])
+        atomic_write_text(self.rejected_path, old + buf.getvalue())
+
+    def rewrite_sorted(self) -> None:
+        """Rewrite the file atomically with its rows by index (the order of a study that
+        ran without interruption)."""
+        text = self._line(self.columns) + "".join(self._lines[i] for i in sorted(self.rows))
+        atomic_write_text(self.path, text)
 
     @property
     def done(self) -> set[int]:
@@ -161,8 +397,10 @@ class ResultStore:
             f.write("".join(text))
             f.flush()
             os.fsync(f.fileno())
-        for row in rows:
-            self.rows[int(row["index"])] = {c: parse_cell(_cell(row[c])) for c in self.columns}
+        for row, line in zip(rows, text, strict=True):
+            index = int(row["index"])
+            self.rows[index] = {c: parse_cell(_cell(row[c])) for c in self.columns}
+            self._lines[index] = line
 
     def sorted_rows(self) -> list[dict[str, Any]]:
         """Every row, by index."""
@@ -170,15 +408,16 @@ class ResultStore:
 
 
 def write_table(rows: Sequence[Mapping[str, Any]], path: Path, empty_header: str) -> Path:
-    """A summary table as CSV: the first row's keys as the header (``empty_header``
-    alone if there are no rows), floats written with ``repr`` so they read back exactly."""
+    """A summary table as CSV (atomically): the first row's keys as the header
+    (``empty_header`` alone if there are no rows), floats written with ``repr`` so they
+    read back exactly."""
     keys = list(rows[0]) if rows else [empty_header]
-    with open(path, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=keys, lineterminator="\n")
-        w.writeheader()
-        for row in rows:
-            w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in row.items()})
-    return path
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=keys, lineterminator="\n")
+    w.writeheader()
+    for row in rows:
+        w.writerow({k: (repr(v) if isinstance(v, float) else v) for k, v in row.items()})
+    return atomic_write_text(path, buf.getvalue())
 
 
 def read_results(path: Path) -> list[dict[str, Any]]:
@@ -201,10 +440,44 @@ def _canonical(value: Any) -> str:
     return json.dumps(value, sort_keys=True, allow_nan=True)
 
 
+def read_definition(folder: Path) -> dict[str, Any] | None:
+    """The record in ``folder/study.json`` (``None`` if there is none).
+
+    Raises
+    ------
+    StudyError
+        The file is not UTF-8 JSON holding an object with a ``kind`` and a
+        ``definition`` (the message names the file).
+    """
+    path = Path(folder) / DEFINITION
+    if not path.exists():
+        return None
+    try:
+        record = json.loads(path.read_text(encoding="utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise StudyError(
+            f"{path} is damaged ({exc}); it cannot be checked against this study — restore "
+            "it, or start the study afresh in another --out folder"
+        ) from None
+    except OSError as exc:
+        raise StudyError(f"cannot read {path}: {exc.strerror or exc}") from None
+    if (
+        not isinstance(record, dict)
+        or not isinstance(record.get("kind"), str)
+        or not isinstance(record.get("definition"), dict)
+    ):
+        raise StudyError(
+            f"{path} is damaged (not a study definition: it lacks 'kind' or "
+            "'definition'); restore it, or start the study afresh in another --out folder"
+        )
+    return record
+
+
 def write_definition(
     folder: Path, kind: str, definition: Mapping[str, Any], *, resume: bool, ignore: Sequence[str]
 ) -> None:
-    """Write ``study.json`` or, on resume, check that it describes the same study.
+    """Write ``study.json`` (atomically) or, on resume, check that it describes the same
+    study.
 
     Keys in ``ignore`` (e.g. the number of runs, which a resume may raise) are not
     compared, and the file is updated to the new values.
@@ -212,17 +485,25 @@ def write_definition(
     Raises
     ------
     StudyError
-        On resume: no ``study.json``, or one that describes another study (the message
-        names the first key that differs).
+        On resume: no ``study.json``, a damaged one, or one that describes another
+        study (another kind, or the first key of the definition that differs). Without
+        resume: the folder already holds results.
     """
+    folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / DEFINITION
     record = {"kind": kind, "format": FORMAT_VERSION, "definition": dict(definition)}
-    if resume and path.exists():
-        old = json.loads(path.read_text())
-        if old.get("kind") != kind:
-            raise StudyError(f"{path} is a {old.get('kind')!r} study, not {kind!r}")
-        old_def = old.get("definition", {})
+    if not resume:
+        check_fresh(folder, kind)
+    old = read_definition(folder) if resume else None
+    if old is not None:
+        if old["kind"] != kind:
+            raise StudyError(
+                f"--resume: {folder} holds a {old['kind']!r} study, not a {kind!r} one "
+                f"(see {path}); resume it with `deltarobot {old['kind']} --resume`, or "
+                "choose another --out folder"
+            )
+        old_def = old["definition"]
         new_def = json.loads(_canonical(record["definition"]))
         for key in sorted(set(old_def) | set(new_def)):
             if key in ignore:
@@ -234,7 +515,38 @@ def write_definition(
                 )
     elif resume and (folder / RESULTS).exists():
         raise StudyError(f"--resume: {path} is missing, so {folder} cannot be checked")
-    path.write_text(json.dumps(record, indent=2, sort_keys=True, allow_nan=True) + "\n")
+    text = json.dumps(record, indent=2, sort_keys=True, allow_nan=True) + "\n"
+    if not path.exists() or path.read_bytes() != text.encode():
+        atomic_write_text(path, text)
+
+
+def check_fresh(folder: Path, kind: str | None = None) -> None:
+    """A fresh study does not overwrite a study with results, nor a study of another
+    ``kind`` (a damaged ``study.json`` without results is overwritten).
+
+    Raises
+    ------
+    StudyError
+        ``folder`` holds results, or the ``study.json`` of another kind of study.
+    """
+    folder = Path(folder)
+    if kind is not None:
+        try:
+            old = read_definition(folder)
+        except StudyError:
+            old = None
+        if old is not None and old["kind"] != kind:
+            raise StudyError(
+                f"{folder} holds a {old['kind']!r} study (see {folder / DEFINITION}), not a "
+                f"{kind!r} one; choose another --out folder"
+            )
+    for name in _RESULT_FILES:
+        results = folder / name
+        if results.exists() and results.stat().st_size > 0:
+            raise StudyError(
+                f"{results} already holds results; pass --resume to complete that study "
+                "or choose another --out folder"
+            )
 
 
 def _short(value: Any) -> str:

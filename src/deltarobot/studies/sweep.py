@@ -31,8 +31,9 @@ from . import store as _store
 from .backends import Backend
 from .batch import DEFAULT_CHUNK
 from .cost import CostWeights, point_summary
-from .errors import StudyError
+from .errors import StudyError, check_list, study_seed
 from .gains import base_controller, check_keys, scenario_with_gains
+from .lock import study_lock
 from .plans import GainPlan
 from .runner import Progress, run_study
 from .sampling import VarySpec, parse_number, parse_vary, spec_texts
@@ -242,38 +243,43 @@ def run_sweep(
     StudyError
         A bad grid, key, vary option or count; existing results without ``resume``.
     """
+    check_list(grid, "grid", "['k_s=1:8:4']")
     if grid and all(isinstance(a, Axis) for a in grid):
         axes = tuple(a for a in grid if isinstance(a, Axis))
     else:
         axes = parse_grid([str(a) for a in grid])
     specs = parse_vary(vary)
     w = weights or CostWeights()
-    plan = make_plan(base, controller, grid_points(axes), specs, int(seed), n_samples)
+    plan = make_plan(base, controller, grid_points(axes), specs, study_seed(seed), n_samples)
     folder = Path(out)
-    rows, prog = run_study(
-        plan,
-        folder,
-        "sweep",
-        definition(plan, axes, w),
-        resume=resume,
-        backend=backend,
-        chunk=chunk,
-        progress=progress,
-        ignore=(),
-    )
-    points = summarise_points(plan, rows, w)
-    write_points(points, folder / "points.csv")
-    finite = [p for p in points if math.isfinite(p["cost"]) and p["diverged"] < 1.0]
-    best = min(finite, key=lambda p: p["cost"])["point"] if finite else -1
-    if best >= 0:
-        sc = scenario_with_gains(base, plan.controller_name, plan.controller, plan.point(best))
-        (folder / "best.toml").write_text(
-            f"# best point {best} of the sweep in {folder}: gains {plan.point(best)}\n\n"
-            + sc.to_toml()
+    with study_lock(folder):
+        rows, prog = run_study(
+            plan,
+            folder,
+            "sweep",
+            definition(plan, axes, w),
+            resume=resume,
+            backend=backend,
+            chunk=chunk,
+            progress=progress,
+            ignore=(),
         )
-    figs = draw_figures(axes, points, folder / "figures") if figures else []
-    (folder / "report.md").write_text(report_markdown(plan, axes, points, best, prog, figs))
-    return SweepResult(folder, rows, points, int(best), prog)
+        points = summarise_points(plan, rows, w)
+        write_points(points, folder / "points.csv")
+        finite = [p for p in points if math.isfinite(p["cost"]) and p["diverged"] < 1.0]
+        best = min(finite, key=lambda p: p["cost"])["point"] if finite else -1
+        if best >= 0:
+            sc = scenario_with_gains(base, plan.controller_name, plan.controller, plan.point(best))
+            _store.atomic_write_text(
+                folder / "best.toml",
+                f"# best point {best} of the sweep in {folder}: gains {plan.point(best)}\n\n"
+                + sc.to_toml(),
+            )
+        figs = draw_figures(axes, points, folder / "figures") if figures else []
+        _store.atomic_write_text(
+            folder / "report.md", report_markdown(plan, axes, points, best, prog, figs)
+        )
+        return SweepResult(folder, rows, points, int(best), prog)
 
 
 def _matrix(axes: Sequence[Axis], points: Sequence[Mapping[str, Any]], col: str) -> np.ndarray:
@@ -304,7 +310,12 @@ def draw_figures(
             "cost": [p["cost"] for p in ordered],
         }
         x = [p[a.key] for p in ordered]
-        return [F.sweep_lines(x, series, folder / "sweep.png", xlabel=a.key, log_x=a.log)]
+        return [
+            _store.atomic_figure(
+                lambda p: F.sweep_lines(x, series, p, xlabel=a.key, log_x=a.log),
+                folder / "sweep.png",
+            )
+        ]
     first = {a.key: a.values[0] for a in axes[2:]}
     sub = [p for p in points if all(p[k] == v for k, v in first.items())]
     figs = []
@@ -314,19 +325,21 @@ def draw_figures(
         ("cost", "cost", 1.0),
     ):
         z = _matrix(axes, sub, col) * scale
-        figs.append(
-            F.heatmap(
+
+        def draw(p: Path, z: np.ndarray = z, label: str = label) -> Path:
+            return F.heatmap(
                 axes[0].values,
                 axes[1].values,
                 z,
-                folder / f"heatmap-{col}.png",
+                p,
                 xlabel=axes[0].key,
                 ylabel=axes[1].key,
                 title=f"{label} (mean over samples)",
                 colorbar=label,
                 log_color=True,
             )
-        )
+
+        figs.append(_store.atomic_figure(draw, folder / f"heatmap-{col}.png"))
     return figs
 
 

@@ -38,8 +38,9 @@ from . import store as _store
 from .backends import Backend, LocalBackend
 from .batch import DEFAULT_CHUNK
 from .cost import CostWeights
-from .errors import StudyError
+from .errors import StudyError, check_list, study_seed
 from .gains import base_controller, check_keys, gain_value, scenario_with_gains
+from .lock import study_lock
 from .objective import Objective
 from .plans import GainPlan
 from .sampling import parse_number, parse_vary, spec_texts
@@ -184,6 +185,11 @@ def run_tune(
     if method not in METHODS:
         raise StudyError(f"--method {method!r} is not known; choose one of {', '.join(METHODS)}")
     integer(budget, "--budget", low=2, error=StudyError)
+    seed = study_seed(seed)
+    if keys is not None:
+        check_list(keys, "keys", "['k_s', 'lambda']")
+    if not isinstance(bounds, Mapping):
+        check_list(bounds, "bounds", "['k_s=0.5:8']")
     name, ctrl = base_controller(base, controller)
     tuned_keys, start, lo, hi = _search_space(ctrl, name, keys, bounds)
     specs = parse_vary(vary)
@@ -203,49 +209,50 @@ def run_tune(
         "method": method,
         "weights": dataclasses.asdict(w),
     }
-    _store.write_definition(folder, "tune", definition, resume=False, ignore=())
-    store = _store.ResultStore(
-        folder / "evaluations.csv", ["index", *tuned_keys, *EVAL_COLUMNS], resume=False
-    )
-    backend = backend or LocalBackend()
-    # checks the base and the samples before the search starts
-    GainPlan.from_points(base, name, ctrl, [start], specs, int(seed), int(n_samples))
-    obj = Objective(
-        base,
-        name,
-        ctrl,
-        tuned_keys,
-        specs,
-        int(seed),
-        int(n_samples),
-        w,
-        backend,
-        chunk,
-        store,
-        budget,
-        progress,
-    )
-    u0 = np.log([start[k] for k in tuned_keys])
-    t0 = time.perf_counter()
-    try:
-        start_cost = obj(u0)
-        _minimise(obj, method, u0, lo, hi, budget, int(seed))
-    finally:
-        obj.bar.close()
-    wall = time.perf_counter() - t0
-    return _write_outputs(
-        folder,
-        base,
-        name,
-        ctrl,
-        obj.evaluations,
-        start,
-        start_cost,
-        method,
-        n_samples,
-        figures,
-        wall,
-    )
+    with study_lock(folder):
+        _store.write_definition(folder, "tune", definition, resume=False, ignore=())
+        store = _store.ResultStore(
+            folder / "evaluations.csv", ["index", *tuned_keys, *EVAL_COLUMNS], resume=False
+        )
+        backend = backend or LocalBackend()
+        # checks the base and the samples before the search starts
+        GainPlan.from_points(base, name, ctrl, [start], specs, int(seed), int(n_samples))
+        obj = Objective(
+            base,
+            name,
+            ctrl,
+            tuned_keys,
+            specs,
+            int(seed),
+            int(n_samples),
+            w,
+            backend,
+            chunk,
+            store,
+            budget,
+            progress,
+        )
+        u0 = np.log([start[k] for k in tuned_keys])
+        t0 = time.perf_counter()
+        try:
+            start_cost = obj(u0)
+            _minimise(obj, method, u0, lo, hi, budget, int(seed))
+        finally:
+            obj.bar.close()
+        wall = time.perf_counter() - t0
+        return _write_outputs(
+            folder,
+            base,
+            name,
+            ctrl,
+            obj.evaluations,
+            start,
+            start_cost,
+            method,
+            n_samples,
+            figures,
+            wall,
+        )
 
 
 def _write_outputs(
@@ -270,23 +277,28 @@ def _write_outputs(
         f"# tuned by `deltarobot tune` ({method}, {len(evals)} evaluations x {n_samples} "
         f"samples): cost {best['cost']:.6g}, start {start_cost:.6g}\n"
     )
-    (folder / "tuned.toml").write_text(header + "\n" + tuned.to_toml())
-    (folder / "gains.toml").write_text(
-        header + "\n" + tomli_w.dumps({"controller": tuned.to_dict()["controller"]})
+    _store.atomic_write_text(folder / "tuned.toml", header + "\n" + tuned.to_toml())
+    _store.atomic_write_text(
+        folder / "gains.toml",
+        header + "\n" + tomli_w.dumps({"controller": tuned.to_dict()["controller"]}),
     )
     figs: list[Path] = []
     if figures:
         from ..report.study_figures import tuning_history
 
+        costs = [e["cost"] for e in evals]
         figs = [
-            tuning_history(
-                [e["cost"] for e in evals], folder / "figures" / "tuning.png", start=start_cost
+            _store.atomic_figure(
+                lambda p: tuning_history(costs, p, start=start_cost),
+                folder / "figures" / "tuning.png",
             )
         ]
     result = TuneResult(
         folder, tuned_keys, start, start_cost, best_gains, float(best["cost"]), evals, tuned, wall
     )
-    (folder / "report.md").write_text(report_markdown(result, name, method, n_samples, figs))
+    _store.atomic_write_text(
+        folder / "report.md", report_markdown(result, name, method, n_samples, figs)
+    )
     return result
 
 

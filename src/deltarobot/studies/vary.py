@@ -59,7 +59,7 @@ from dataclasses import dataclass
 from enum import Enum
 from typing import Any
 
-from .errors import StudyError
+from .errors import StudyError, check_list
 
 
 class Form(Enum):
@@ -190,9 +190,10 @@ def parse_vary(items: Iterable[str]) -> tuple[VarySpec, ...]:
         Bad syntax, an unknown or repeated key, or a spread outside the key's range;
         the message names the key and what is allowed.
     """
+    check_list(items, "vary", "['mass_scale=0.1']")
     specs: dict[str, VarySpec] = {}
     for item in items:
-        if "=" not in item:
+        if not isinstance(item, str) or "=" not in item:
             raise StudyError(
                 f"--vary {item!r}: expected KEY=SPREAD (KEY=X or KEY=A:B), "
                 f"KEY one of {', '.join(VARY_KEYS)}"
