@@ -29,6 +29,16 @@ from .errors import StudyError
 SHORTHANDS = ("epsilon", "lambda")
 
 
+#: keys tuned when none are given, by controller class
+DEFAULT_KEYS = {
+    "CSMC": ("lam", "k_pd", "k_s"),
+    "RNFTSMC": ("k", "eta", "epsilon"),
+    "ANFTSMC": ("k", "eta", "epsilon"),
+    "PDGravity": ("kp", "kd"),
+    "ComputedTorque": ("kp", "kd"),
+}
+
+
 def base_controller(scenario: Scenario, name: str | None = None) -> tuple[str, CompiledController]:
     """The controller a study varies: ``name``'s named gain set, or the scenario's own.
 

@@ -335,46 +335,29 @@ def run_montecarlo(
     _check_rank_by(rank_by, metrics)
     folder = Path(out)
     with study_lock(folder):
-        return _run(plan, folder, resume, backend, chunk, progress, worst, rank_by, figures)
-
-
-def _run(
-    plan: MonteCarloPlan,
-    folder: Path,
-    resume: bool,
-    backend: Backend | None,
-    chunk: int,
-    progress: bool,
-    worst: int,
-    rank_by: str,
-    figures: bool,
-) -> MonteCarloResult:
-    """The study, with ``folder`` locked."""
-    base, specs, seed = plan.base, plan.specs, plan.seed
-    metrics = metric_columns(plan)
-    rows, prog = run_study(
-        plan,
-        folder,
-        "montecarlo",
-        definition(plan),
-        resume=resume,
-        backend=backend,
-        chunk=chunk,
-        progress=progress,
-    )
-    summary = summarise(rows, metrics)
-    write_summary(summary, folder / "summary.csv")
-    by_index = {int(r["index"]): r for r in rows}
-    ranked = rank_worst(rows, rank_by, worst, metrics)
-    worst_paths = save_scenarios(plan, by_index, ranked, folder / "worst")
-    figs: list[Path] = []
-    if figures:
-        figs = draw_figures(rows, folder / "figures")
-    _store.atomic_write_text(
-        folder / "report.md",
-        report_markdown(base, specs, seed, rows, summary, worst_paths, prog, figs),
-    )
-    return MonteCarloResult(folder, rows, summary, worst_paths, prog)
+        rows, prog = run_study(
+            plan,
+            folder,
+            "montecarlo",
+            definition(plan),
+            resume=resume,
+            backend=backend,
+            chunk=chunk,
+            progress=progress,
+        )
+        summary = summarise(rows, metrics)
+        write_summary(summary, folder / "summary.csv")
+        by_index = {int(r["index"]): r for r in rows}
+        ranked = rank_worst(rows, rank_by, worst, metrics)
+        worst_paths = save_scenarios(plan, by_index, ranked, folder / "worst")
+        figs: list[Path] = []
+        if figures:
+            figs = draw_figures(rows, folder / "figures")
+        _store.atomic_write_text(
+            folder / "report.md",
+            report_markdown(base, specs, seed, rows, summary, worst_paths, prog, figs),
+        )
+        return MonteCarloResult(folder, rows, summary, worst_paths, prog)
 
 
 def _specs(vary: Sequence[str] | Sequence[VarySpec]) -> tuple[VarySpec, ...]:

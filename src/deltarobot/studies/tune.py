@@ -39,22 +39,13 @@ from .backends import Backend, LocalBackend
 from .batch import DEFAULT_CHUNK
 from .cost import CostWeights
 from .errors import StudyError, check_list, study_seed
-from .gains import base_controller, check_keys, gain_value, scenario_with_gains
+from .gains import DEFAULT_KEYS, base_controller, check_keys, gain_value, scenario_with_gains
 from .lock import study_lock
 from .objective import Objective
 from .plans import GainPlan
 from .sampling import parse_number, parse_vary, spec_texts
 
 METHODS = ("nelder-mead", "differential-evolution")
-
-#: keys tuned when none are given, by controller class
-DEFAULT_KEYS = {
-    "CSMC": ("lam", "k_pd", "k_s"),
-    "RNFTSMC": ("k", "eta", "epsilon"),
-    "ANFTSMC": ("k", "eta", "epsilon"),
-    "PDGravity": ("kp", "kd"),
-    "ComputedTorque": ("kp", "kd"),
-}
 
 #: the fixed settings of each method's search (the budget sets the rest)
 _SEARCH_SETTINGS: dict[str, dict[str, Any]] = {
@@ -186,10 +177,8 @@ def run_tune(
         raise StudyError(f"--method {method!r} is not known; choose one of {', '.join(METHODS)}")
     integer(budget, "--budget", low=2, error=StudyError)
     seed = study_seed(seed)
-    if keys is not None:
-        check_list(keys, "keys", "['k_s', 'lambda']")
-    if not isinstance(bounds, Mapping):
-        check_list(bounds, "bounds", "['k_s=0.5:8']")
+    check_list(keys, "keys", "['k_s', 'lambda']")
+    check_list(bounds, "bounds", "['k_s=0.5:8']")
     name, ctrl = base_controller(base, controller)
     tuned_keys, start, lo, hi = _search_space(ctrl, name, keys, bounds)
     specs = parse_vary(vary)
