@@ -14,6 +14,7 @@ which family dominates over which range of RMS, and by how much.
 from __future__ import annotations
 
 import csv
+import io
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -21,15 +22,32 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from .. import control
 from ..scenarios import Scenario
 from .backends import Backend
 from .batch import DEFAULT_CHUNK
 from .cost import CostWeights
-from .errors import StudyError
+from .errors import StudyError, check_list, study_seed
+from .fronts import Dominance, dominance, front_curve, pareto_mask
+from .lock import study_lock
+from .sampling import parse_vary, spec_texts
+from .store import atomic_figure, atomic_write_text, check_fresh, write_definition
 from .sweep import Axis, SweepResult, parse_axis, run_sweep
+
+__all__ = [
+    "DEFAULT_GRIDS",
+    "Dominance",
+    "ParetoResult",
+    "dominance",
+    "front_curve",
+    "pareto_mask",
+    "report_markdown",
+    "run_pareto",
+    "split_grids",
+    "write_fronts",
+]
 
 #: the gains swept per family when no --grid names that family
 DEFAULT_GRIDS: dict[str, tuple[str, ...]] = {
@@ -39,102 +57,6 @@ DEFAULT_GRIDS: dict[str, tuple[str, ...]] = {
     "PDGravity": ("kp=25:400:5:log", "kd=1.5:24:4:log"),
     "ComputedTorque": ("kp=225:3600:5:log", "kd=15:120:4:log"),
 }
-
-
-def pareto_mask(rms: ArrayLike, chattering: ArrayLike) -> NDArray[np.bool_]:
-    """Which points are non-dominated (no other point is at least as good in both and
-    better in one); points with a non-finite value are never on the front."""
-    r = np.asarray(rms, dtype=float)
-    c = np.asarray(chattering, dtype=float)
-    ok = np.isfinite(r) & np.isfinite(c)
-    mask = np.zeros(r.shape, dtype=bool)
-    idx = np.flatnonzero(ok)
-    for i in idx:
-        dominated = (r[idx] <= r[i]) & (c[idx] <= c[i]) & ((r[idx] < r[i]) | (c[idx] < c[i]))
-        mask[i] = not dominated.any()
-    return mask
-
-
-def front_curve(rms: ArrayLike, chattering: ArrayLike, levels: ArrayLike) -> NDArray[np.float64]:
-    """``c(r)`` at each level: the least chattering among points with RMS ``<= r`` (inf
-    where none)."""
-    r = np.asarray(rms, dtype=float)
-    c = np.asarray(chattering, dtype=float)
-    ok = np.isfinite(r) & np.isfinite(c)
-    r, c = r[ok], c[ok]
-    out = np.full(np.shape(levels), np.inf)
-    for i, level in enumerate(np.asarray(levels, dtype=float)):
-        sel = r <= level
-        if sel.any():
-            out[i] = c[sel].min()
-    return out
-
-
-@dataclass(frozen=True)
-class Dominance:
-    """A range of precision over which one family has the least chattering.
-
-    ``rms_low``, ``rms_high`` [rad]; ``winner``; ``runner_up``: the family with the
-    next least chattering; ``ratio_min``, ``ratio_max``: the runner-up's least
-    chattering over the winner's across the range (inf where only the winner reaches
-    that precision).
-    """
-
-    rms_low: float
-    rms_high: float
-    winner: str
-    runner_up: str
-    ratio_min: float
-    ratio_max: float
-
-
-def dominance(
-    fronts: Mapping[str, tuple[ArrayLike, ArrayLike]], n_levels: int = 200
-) -> list[Dominance]:
-    """Ranges of RMS and the family that dominates each (see the module docstring)."""
-    names = list(fronts)
-    all_r = np.concatenate([np.asarray(r, dtype=float) for r, _ in fronts.values()])
-    all_r = all_r[np.isfinite(all_r) & (all_r > 0)]
-    if all_r.size == 0 or len(names) < 1:
-        return []
-    levels = (
-        np.geomspace(all_r.min(), all_r.max(), n_levels)
-        if all_r.min() < all_r.max()
-        else np.array([all_r.min()])
-    )
-    levels[0], levels[-1] = all_r.min(), all_r.max()  # exact ends: the extreme points count
-    curves = np.stack([front_curve(*fronts[n], levels) for n in names])
-    out: list[Dominance] = []
-    start = 0
-    winners: list[tuple[int, bool]] = []  # (winner, whether another family reaches r)
-    for i in range(levels.size):
-        col = curves[:, i]
-        w = int(np.argmin(col)) if np.isfinite(col).any() else -1
-        winners.append((w, int(np.isfinite(col).sum()) > 1))
-    for i in range(1, levels.size + 1):
-        if i == levels.size or winners[i] != winners[start]:
-            w = winners[start][0]
-            if w >= 0:
-                block = curves[:, start:i]
-                others = [j for j in range(len(names)) if j != w]
-                if others:
-                    rest = block[others]
-                    runner = others[int(np.argmin(rest.min(axis=1)))]
-                    ratios = rest.min(axis=0) / block[w]
-                else:
-                    runner, ratios = w, np.array([math.inf])
-                out.append(
-                    Dominance(
-                        float(levels[start]),
-                        float(levels[i - 1]),
-                        names[w],
-                        names[runner] if runner != w else "-",
-                        float(ratios.min()),
-                        float(ratios.max()),
-                    )
-                )
-            start = i
-    return out
 
 
 @dataclass(frozen=True)
@@ -218,6 +140,10 @@ def run_pareto(
     StudyError
         Unknown controller, bad grid or vary option, or existing results without resume.
     """
+    check_list(controllers, "controllers", "['anftsmc', 'csmc']")
+    check_list(grid, "grid", "['csmc.k_s=0.5:8:5:log']")
+    check_list(vary, "vary", "['mass_scale=0.1']")
+    seed = study_seed(seed)
     names = [c.strip() for c in controllers if c.strip()]
     unknown = [n for n in names if n not in control.NAMES]
     if unknown or not names:
@@ -229,6 +155,58 @@ def run_pareto(
         raise StudyError("--controllers: a family is named twice")
     axes = split_grids(names, grid)
     folder = Path(out)
+    with study_lock(folder):
+        return _run(
+            base,
+            names,
+            axes,
+            n_samples,
+            vary,
+            seed,
+            folder,
+            resume,
+            backend,
+            chunk,
+            progress,
+            figures,
+        )
+
+
+def _run(
+    base: Scenario,
+    names: Sequence[str],
+    axes: Mapping[str, Sequence[Axis]],
+    n_samples: int,
+    vary: Sequence[str],
+    seed: int,
+    folder: Path,
+    resume: bool,
+    backend: Backend | None,
+    chunk: int,
+    progress: bool,
+    figures: bool,
+) -> ParetoResult:
+    """The fronts, with ``folder`` locked."""
+    if not resume:
+        for fam in names:
+            check_fresh(folder / fam)
+    write_definition(
+        folder,
+        "pareto",
+        {
+            "scenario": base.to_dict(),
+            "controllers": list(names),
+            "grid": {
+                fam: [{"key": a.key, "values": list(a.values), "log": a.log} for a in axes[fam]]
+                for fam in names
+            },
+            "samples": n_samples,
+            "vary": spec_texts(parse_vary(vary)),
+            "seed": seed,
+        },
+        resume=resume,
+        ignore=(),
+    )
     sweeps: dict[str, SweepResult] = {}
     for fam in names:
         sweeps[fam] = run_sweep(
@@ -265,45 +243,47 @@ def run_pareto(
     if figures:
         from ..report.study_figures import pareto as draw
 
-        fig = draw(
-            plot, folder / "pareto.png", title=f"Precision against chattering on {base.name}"
+        fig = atomic_figure(
+            lambda p: draw(plot, p, title=f"Precision against chattering on {base.name}"),
+            folder / "pareto.png",
         )
     result = ParetoResult(folder, sweeps, fronts, dom)
-    (folder / "pareto.md").write_text(report_markdown(base, result, axes, n_samples, vary, fig))
+    atomic_write_text(
+        folder / "pareto.md", report_markdown(base, result, axes, n_samples, vary, fig)
+    )
     return result
 
 
 def write_fronts(fronts: Mapping[str, Sequence[Mapping[str, Any]]], path: Path) -> Path:
     """``fronts.csv``: family, point, gains (as ``key=value;…``), RMS, chattering, cost."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with open(path, "w", newline="") as f:
-        w = csv.writer(f, lineterminator="\n")
-        w.writerow(
-            [
-                "family",
-                "point",
-                "gains",
-                "rms_joint_error_rad",
-                "chattering_Nm_per_s",
-                "peak_torque_Nm",
-                "cost",
-            ]
-        )
-        for fam, pts in fronts.items():
-            for p in pts:
-                gains = ";".join(f"{k}={p[k]!r}" for k in p if k not in _SUMMARY_KEYS)
-                w.writerow(
-                    [
-                        fam,
-                        p["point"],
-                        gains,
-                        repr(p["rms_joint_error_rad"]),
-                        repr(p["chattering_Nm_per_s"]),
-                        repr(p["peak_torque_Nm"]),
-                        repr(p["cost"]),
-                    ]
-                )
-    return path
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(
+        [
+            "family",
+            "point",
+            "gains",
+            "rms_joint_error_rad",
+            "chattering_Nm_per_s",
+            "peak_torque_Nm",
+            "cost",
+        ]
+    )
+    for fam, pts in fronts.items():
+        for p in pts:
+            gains = ";".join(f"{k}={p[k]!r}" for k in p if k not in _SUMMARY_KEYS)
+            w.writerow(
+                [
+                    fam,
+                    p["point"],
+                    gains,
+                    repr(p["rms_joint_error_rad"]),
+                    repr(p["chattering_Nm_per_s"]),
+                    repr(p["peak_torque_Nm"]),
+                    repr(p["cost"]),
+                ]
+            )
+    return atomic_write_text(path, buf.getvalue())
 
 
 _SUMMARY_KEYS = {
