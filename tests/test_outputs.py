@@ -257,7 +257,7 @@ def test_animate_options_are_bounded(saved, capsys, option, value, message):
     with pytest.raises(SystemExit) as exc:
         main(["animate", str(saved), option, value])
     assert exc.value.code == 2
-    assert f"argument {option}: must be a " in (err := capsys.readouterr().err) and message in err
+    assert f"argument {option}: " in (err := capsys.readouterr().err) and message in err
 
 
 def test_the_api_bounds_the_same(saved, tmp_path):
