@@ -107,8 +107,11 @@ def test_run_figures_are_written_atomically(result, tmp_path, monkeypatch):
         seen.append(Path(final).name)
         return real(final)
 
-    monkeypatch.setattr(run_folder, "atomic_path", spy)
+    from deltarobot import _atomic
     from deltarobot.report.run_report import save_run
+
+    monkeypatch.setattr(_atomic, "atomic_path", spy)  # figures and text
+    monkeypatch.setattr(run_folder, "atomic_path", spy)  # tables
 
     out = save_run(result, dr.load_scenario("thesis-circle"), tmp_path / "r")
     written = sorted(p.name for p in out.iterdir())

@@ -179,6 +179,6 @@ def test_outputs_are_whole_or_absent(base, reference, tmp_path):
     assert list(out.iterdir()) == []  # neither the final name nor the temporary one
     res = run_montecarlo(base, 2, 1, VARY, out, chunk=2, progress=False)
     names = sorted(p.name for p in out.rglob("*"))
-    assert not [n for n in names if ".tmp" in n], names
+    assert not [n for n in names if n.endswith(".part")], names
     assert {"study.json", "results.csv", "summary.csv", "report.md", "histograms.png"} <= set(names)
     assert len(read_results(out / "results.csv")) == len(res.rows) == 2

@@ -28,14 +28,12 @@ Malformed folders raise :class:`~deltarobot.errors.ScenarioError` naming the fil
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import dataclasses
 import json
 import math
-import os
 import warnings
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -43,6 +41,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ._atomic import PART as PART  # the atomic writes, re-exported: run_folder.write_text
+from ._atomic import atomic_path, write_text
+from ._atomic import fsync_dir as fsync_dir
+from ._atomic import save_figure as save_figure
 from .errors import ScenarioError
 from .robot import DeltaRobot
 
@@ -121,42 +123,6 @@ def _from_json(value: Any) -> Any:
 
 
 # --- writing ----------------------------------------------------------------------------
-
-
-PART = ".part"  #: the suffix of the temporary a write goes to before it is renamed
-
-
-@contextlib.contextmanager
-def atomic_path(final: str | Path) -> Iterator[Path]:
-    """Yield ``<final>.part``, renamed to ``final`` when the block ends; if it raises (an
-    error, a full disk, Ctrl-C) the temporary is removed and ``final`` left as it was. A
-    killed process leaves only ``<name>.part``, which the next write of ``final`` replaces.
-    """
-    final = Path(final)
-    tmp = final.with_name(final.name + PART)
-    try:
-        yield tmp
-        os.replace(tmp, final)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            tmp.unlink()
-        raise
-
-
-def save_figure(fig: Any, path: str | Path, **kwargs: Any) -> Path:
-    """``fig.savefig`` into ``path`` atomically; the format is ``path``'s suffix."""
-    path = Path(path)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format=path.suffix.lstrip(".").lower() or None, **kwargs)
-    return path
-
-
-def write_text(path: str | Path, text: str) -> Path:
-    """Write ``text`` (UTF-8) to ``path`` atomically (``<path>.part``, then a rename)."""
-    path = Path(path)
-    with atomic_path(path) as tmp:
-        tmp.write_text(text, encoding="utf-8")
-    return path
 
 
 def write_json(path: str | Path, data: Mapping[str, Any]) -> Path:
