@@ -56,3 +56,16 @@ def test_timing_continuous_and_sampled():
         Timing.build(1.0, 1e-3, sampled=True, control_period=1e-3, delay=1.5e-3)
     with pytest.raises(ScenarioError, match=r"simulation\.dt must be a finite number > 0"):
         Timing.build(1.0, -1e-3, sampled=False)
+
+
+def test_sensor_seeds_are_32_bit_integers():
+    """numba's generator keeps 32 bits: a larger seed would alias a smaller one's noise
+    (2**32 gave the noise of 0), so it is refused (issue 10, case 3)."""
+    from deltarobot.scenarios import Sensor
+
+    assert Sensor(seed=2**32 - 1).seed == 2**32 - 1
+    for bad in (2**32, 2**53 + 1):
+        with pytest.raises(
+            ScenarioError, match=r"sensor\.seed must be an integer in \[0, 4294967295\]"
+        ):
+            Sensor(seed=bad)

@@ -35,7 +35,9 @@ from .dynamics import (
 )
 from .errors import (
     DeltaRobotError,
+    InvalidInputError,
     MissingExtraError,
+    ResourceError,
     ScenarioError,
     SimulationDivergedError,
     SingularityError,
@@ -77,6 +79,7 @@ __all__ = [
     "DeltaRobotError",
     "Drive",
     "Friction",
+    "InvalidInputError",
     "JointReference",
     "LumpedModel",
     "MissingExtraError",
@@ -86,6 +89,7 @@ __all__ = [
     "PDGravity",
     "PayloadSquareWave",
     "ReferenceSample",
+    "ResourceError",
     "RigidModel",
     "Scenario",
     "ScenarioError",

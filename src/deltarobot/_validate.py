@@ -23,13 +23,19 @@ from typing import Any, TypeVar
 T = TypeVar("T", bound=type)
 
 
+def _number_text(x: float) -> str:
+    return str(x) if isinstance(x, int) else f"{x:g}"
+
+
 def _bound_text(low: float | None, high: float | None, low_open: bool, high_open: bool) -> str:
-    if low is not None and high is not None:
-        return f" in {'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}"
-    if low is not None:
-        return f" {'>' if low_open else '>='} {low:g}"
-    if high is not None:
-        return f" {'<' if high_open else '<='} {high:g}"
+    lo = None if low is None else _number_text(low)
+    hi = None if high is None else _number_text(high)
+    if lo is not None and hi is not None:
+        return f" in {'(' if low_open else '['}{lo}, {hi}{')' if high_open else ']'}"
+    if lo is not None:
+        return f" {'>' if low_open else '>='} {lo}"
+    if hi is not None:
+        return f" {'<' if high_open else '<='} {hi}"
     return ""
 
 

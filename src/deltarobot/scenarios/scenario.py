@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 from enum import Enum
 from typing import Any
 
-from .._validate import checked, is_real, positive, real
+from .._validate import checked, integer, is_real, positive, real
 from ..control import Controller
 from ..disturbances import ModelMismatch, PayloadSquareWave, ThesisDisturbance
 from ..drive.model import Drive
@@ -20,6 +20,9 @@ from ..trajectories import Trajectory
 from .controllers import build_controller
 from .enums import ControllerModel, ControlMode, PlantKind
 from .serialise import scenario_to_dict, to_toml
+
+#: the largest sensor seed: the noise generator keeps 32 bits
+MAX_SEED = 2**32 - 1
 
 
 @dataclass(frozen=True)
@@ -39,7 +42,8 @@ class Sensor:
 
     noise_q [rad] and noise_dq [rad/s]: standard deviations of white noise on the
     measured angles and rates; counts_per_rev: encoder resolution (0 for none);
-    delay [s]: a whole number of control periods; seed: of the noise generator.
+    delay [s]: a whole number of control periods; seed: of the noise generator, an
+    integer in [0, 2³² − 1] (each its own noise).
     """
 
     noise_q: float = 0.0
@@ -47,6 +51,11 @@ class Sensor:
     counts_per_rev: int = 0
     delay: float = 0.0
     seed: int = 0
+
+    def __post_init__(self) -> None:
+        # the kernels' generator (numba's Mersenne Twister) takes a 32-bit seed: a larger
+        # one would alias a smaller one's noise, so it is refused, not folded
+        integer(self.seed, "sensor.seed", low=0, high=MAX_SEED, error=ScenarioError)
 
     @property
     def active(self) -> bool:
