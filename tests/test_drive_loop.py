@@ -180,3 +180,41 @@ def test_a_drive_run_folder_reads_back(tmp_path, drive_run):
     for name in ("current", "voltage", "motor_angle", "q", "tau"):
         np.testing.assert_array_equal(getattr(again, name), getattr(drive_run, name))
     assert again.metrics.electrical_energy_J == drive_run.metrics.electrical_energy_J
+
+
+def test_the_backlash_hysteresis_is_as_wide_as_the_play():
+    """A link with a viscous load behind the gear, its motor swung slowly to and fro: where
+    the motor angle passes zero, the link angle going up and coming down differ by the play
+    plus the wind-up of the load torque at each flank, ``b + 2 c v / k`` (integrated
+    independently with SciPy around the gear kernel)."""
+    from scipy.integrate import solve_ivp
+
+    from deltarobot.drive import _kernels as K
+
+    drive = dr.drive_preset("maxon-re40-gp42c").replace(gear_damping=0.5)
+    d = drive.params()
+    link_inertia, load_damping = 0.01, 2.0  # overdamped: the link stops in the play
+    amplitude, freq = 0.05, 0.5  # rad, Hz: slow against the gear's mode
+
+    def motor(t):
+        w = 2 * np.pi * freq
+        return amplitude * np.sin(w * t), amplitude * w * np.cos(w * t)
+
+    def rhs(t, y):
+        qm, wm = motor(t)
+        tau = K.gear_torque(d, y[0], y[1], qm, wm)
+        return [y[1], (tau - load_damping * y[1]) / link_inertia]
+
+    t = np.linspace(0.0, 4.0 / freq, 40001)
+    sol = solve_ivp(rhs, (t[0], t[-1]), [0.0, 0.0], t_eval=t, max_step=1e-4, rtol=1e-9)
+    q = sol.y[0]
+    qm = motor(t)[0]
+    rising, falling = np.cos(2 * np.pi * freq * t) > 0, np.cos(2 * np.pi * freq * t) < 0
+    late = t > 2.0 / freq  # after the first turns
+    crossing = np.abs(qm) < 2e-4
+    up = q[late & crossing & rising].mean()
+    down = q[late & crossing & falling].mean()
+    speed = amplitude * 2 * np.pi * freq  # the motor's rate where its angle passes zero
+    wind_up = load_damping * speed / drive.stiffness
+    assert down - up == pytest.approx(drive.backlash + 2 * wind_up, rel=0.01)
+    assert 2 * wind_up < 0.1 * drive.backlash  # so the width is the play's
