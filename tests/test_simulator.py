@@ -166,3 +166,13 @@ def test_the_loop_saturates_at_the_effective_torque_limit(short):
     assert sc.torque_limit == np.inf and sc.effective_torque_limit == 2.0
     tau = simulate(sc).tau
     assert np.abs(tau).max() == pytest.approx(2.0)  # the start transient saturates
+
+
+def test_a_python_controller_that_returns_the_wrong_shape_is_named(short):
+    class FiveTorques(PythonController):
+        def output(self, *args):
+            return np.zeros(5)
+
+    sc = dataclasses.replace(short, controller=FiveTorques(short.controller))
+    with pytest.raises(ScenarioError, match=r"FiveTorques\.output must return 3 finite numbers"):
+        simulate(sc)

@@ -18,6 +18,7 @@ from numpy.typing import NDArray
 from .._kinematics_kernels import kinematic_state
 from ..control import Controller, ReferenceSample
 from ..dynamics._kernels import model_terms
+from ..errors import ScenarioError
 from . import _stages as C
 from ._drive_loop import drive_advance, drive_command, drive_measure, new_drive_state
 from .records import DIVERGED, LoopSpec, Outputs, has_drive, new_scratch
@@ -32,6 +33,26 @@ class LoopStopped(Exception):
         super().__init__(status, step)
         self.status = status
         self.step = step
+
+
+def _returned(ctrl: Controller, method: str, value: object, size: int, unit: str) -> FloatArray:
+    """What a Python controller's ``method`` returned, as ``size`` finite floats.
+
+    Raises
+    ------
+    ScenarioError
+        Another shape, or values that are not finite numbers.
+    """
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        array = np.full(0, np.nan)
+    if array.shape != (size,) or not np.isfinite(array).all():
+        raise ScenarioError(
+            f"{type(ctrl).__name__}.{method} must return {size} finite numbers [{unit}], "
+            f"got {value!r}"
+        )
+    return array
 
 
 def run_generic(spec: LoopSpec, ctrl: Controller, out: Outputs) -> None:
@@ -61,8 +82,11 @@ def run_generic(spec: LoopSpec, ctrl: Controller, out: Outputs) -> None:
                 raise LoopStopped(int(st), state["k"])
             terms = (w.m0.copy(), w.c0.copy(), w.g0.copy())
         sample = ReferenceSample(spec.q_ref[i], spec.dq_ref[i], spec.ddq_ref[i])
-        tau = np.clip(np.asarray(ctrl.output(t, q, dq, sample, z, terms), dtype=float), -tlim, tlim)
-        w.zdot[:] = np.asarray(ctrl.state_derivative(t, q, dq, sample, z, terms), dtype=float)
+        tau = _returned(ctrl, "output", ctrl.output(t, q, dq, sample, z, terms), 3, "N m")
+        tau = np.clip(tau, -tlim, tlim)
+        w.zdot[:] = _returned(
+            ctrl, "state_derivative", ctrl.state_derivative(t, q, dq, sample, z, terms), nz, "1/s"
+        )
         w.s[:] = q - spec.q_ref[i] if sliding is None else sliding(t, q, dq, sample, z, terms)
         return tau
 
