@@ -31,6 +31,7 @@ import numpy as np
 import deltarobot as dr
 from deltarobot.scenarios import ControlMode
 from deltarobot.sim import _compiled as C
+from deltarobot.sim import spec as spec_module
 from deltarobot.sim.records import has_drive, new_outputs
 from deltarobot.sim.spec import build_spec, half_step_reference
 
@@ -53,12 +54,20 @@ def compiled(sc: dr.Scenario, clock=time.process_time) -> float:
     return best(lambda: loop(spec, out), clock=clock) / sc.duration * 1e3
 
 
-def end_to_end(sc: dr.Scenario) -> tuple[float, float]:
-    """``simulate()`` and its loop alone, wall time [ms per simulated second]."""
+def end_to_end(sc: dr.Scenario) -> tuple[float, float, float]:
+    """``simulate()`` of a path seen before (its reference kept), of a new path (the
+    reference computed: the cache emptied first), and its loop alone, wall time [ms per
+    simulated second]."""
     dr.simulate(sc)
     loop = compiled(sc, clock=time.perf_counter)
-    total = best(lambda: dr.simulate(sc), repeat=9, clock=time.perf_counter)
-    return total / sc.duration * 1e3, loop
+    again = best(lambda: dr.simulate(sc), repeat=9, clock=time.perf_counter)
+
+    def fresh() -> None:
+        spec_module._reference_on_grid.cache_clear()
+        dr.simulate(sc)
+
+    new = best(fresh, repeat=9, clock=time.perf_counter)
+    return again / sc.duration * 1e3, new / sc.duration * 1e3, loop
 
 
 class PythonANFTSMC:
@@ -172,10 +181,11 @@ def main() -> None:
     base = rows[0][1]
     for name, ms in rows:
         print(f"  {name:55s} {ms:10.2f} ms   ({ms / base:8.1f} x compiled)")
-    total, loop = end_to_end(sc)
+    again, new, loop = end_to_end(sc)
     print(
-        f"  simulate() end to end {total:6.2f} ms per simulated second, its loop alone "
-        f"{loop:6.2f} ms (wall time): {total / loop:.2f} x the loop"
+        f"  simulate() end to end, wall time: {again:6.2f} ms per simulated second for a path "
+        f"seen before ({again / loop:.2f} x the loop), {new:6.2f} ms for a new path "
+        f"({new / loop:.2f} x); the loop alone {loop:6.2f} ms"
     )
     with tempfile.TemporaryDirectory() as cache:
         cold = first_run(cache)

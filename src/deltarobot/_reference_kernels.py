@@ -9,16 +9,25 @@ import math
 import numpy as np
 
 from ._jit import njit_kernel, njit_parallel, prange
-from ._kinematics_kernels import COS_PHI, OK, SIN_PHI, centre_row, conditioning, ik_leg_trig, inv3
+from ._kinematics_kernels import COS_PHI, OK, SIN_PHI, centre_row, conditioning, ik_leg_trig
 
 #: ``reference_batch`` statuses of a point that IK reaches (unreachable: the leg, 1-3)
 CLOSE_TO_INVERSE, CLOSE_TO_DIRECT, NOT_INVERTIBLE = -1, -2, -3
 
 
 @njit_kernel
-def _reference_point(geom, p, v, a, tol, q, dq, ddq, c, u, w, jp, scratch):
+def _det3(a):
+    return (
+        a[0, 0] * (a[1, 1] * a[2, 2] - a[1, 2] * a[2, 1])
+        - a[0, 1] * (a[1, 0] * a[2, 2] - a[1, 2] * a[2, 0])
+        + a[0, 2] * (a[1, 0] * a[2, 1] - a[1, 1] * a[2, 0])
+    )
+
+
+@njit_kernel
+def _reference_point(geom, p, v, a, tol, q, dq, ddq, c, u, w, jp):
     """One point of :func:`reference_batch` into ``q``, ``dq``, ``ddq`` (3,); returns its
-    status. ``c``, ``u``, ``w``, ``jp``, ``scratch`` (3, 3) are work arrays."""
+    status. ``c``, ``u``, ``w``, ``jp`` (3, 3) are work arrays."""
     for i in range(3):
         # the point in leg i's frame (rotation by -phi_i), as ik_point
         xl = COS_PHI[i] * p[0] + SIN_PHI[i] * p[1]
@@ -35,7 +44,7 @@ def _reference_point(geom, p, v, a, tol, q, dq, ddq, c, u, w, jp, scratch):
         inverse = min(inverse, abs(jp[i, 0] * u[i, 0] + jp[i, 1] * u[i, 1] + jp[i, 2] * u[i, 2]))
     if inverse / geom[2] < tol:
         return CLOSE_TO_INVERSE
-    if 2.0 * abs(inv3(jp, scratch)) / 3.0 < tol and conditioning(jp)[1] < tol:
+    if 2.0 * abs(_det3(jp)) / 3.0 < tol and conditioning(jp)[1] < tol:
         return CLOSE_TO_DIRECT
     if inverse == 0.0:
         return NOT_INVERTIBLE
@@ -85,13 +94,12 @@ def reference_batch(geom, p, v, a, singularity_tol, q_out, dq_out, ddq_out, stat
         u = np.empty((3, 3))
         w = np.empty((3, 3))
         jp = np.empty((3, 3))
-        scratch = np.empty((3, 3))
         q = np.zeros(3)
         dq = np.zeros(3)
         ddq = np.zeros(3)
         for n in range(chunk * n_points // n_chunks, (chunk + 1) * n_points // n_chunks):
             status_out[n] = _reference_point(
-                geom, p[n], v[n], a[n], singularity_tol, q, dq, ddq, c, u, w, jp, scratch
+                geom, p[n], v[n], a[n], singularity_tol, q, dq, ddq, c, u, w, jp
             )
             for i in range(3):
                 q_out[n, i] = q[i]

@@ -62,11 +62,11 @@ class JointReference:
     a: FloatArray
 
     def __post_init__(self) -> None:
-        t = np.array(self.t, dtype=float)
+        t = _frozen(self.t)
         if t.ndim != 1:
             raise ValueError(f"JointReference.t must have shape (N,) [s], got shape {t.shape}")
         units = {"q": "rad", "dq": "rad/s", "ddq": "rad/s^2", "p": "m", "v": "m/s", "a": "m/s^2"}
-        for name, arr in [("t", t), *((n, np.array(getattr(self, n), dtype=float)) for n in units)]:
+        for name, arr in [("t", t), *((n, _frozen(getattr(self, n))) for n in units)]:
             if name != "t" and arr.shape != (t.size, 3):
                 raise ValueError(
                     f"JointReference.{name} must have shape ({t.size}, 3) [{units[name]}], "
@@ -79,6 +79,14 @@ class JointReference:
 
     def __len__(self) -> int:
         return int(self.t.size)
+
+
+def _frozen(value: ArrayLike) -> FloatArray:
+    """``value`` as a float64 array nobody can write: a read-only float64 array as it is,
+    anything else copied."""
+    if isinstance(value, np.ndarray) and value.dtype == np.float64 and not value.flags.writeable:
+        return value
+    return np.array(value, dtype=float)
 
 
 def _evaluate(trajectory: Trajectory, t: ArrayLike) -> tuple[FloatArray, ...]:
@@ -111,7 +119,7 @@ def _joint_path(
     if not (np.isfinite(singularity_tol) and 0.0 <= singularity_tol < 1.0):
         raise ValueError(f"singularity_tol must be in [0, 1), got {singularity_tol!r}")
     pts = np.ascontiguousarray(p)
-    q, dq, ddq = (np.zeros_like(pts) for _ in range(3))
+    q, dq, ddq = (np.empty_like(pts) for _ in range(3))  # every point written, or an error
     status = np.empty(pts.shape[0], dtype=np.int64)
     K.reference_batch(
         robot.geometry(), pts, np.ascontiguousarray(v), np.ascontiguousarray(a),
@@ -222,4 +230,7 @@ def joint_reference(
     """
     tt, p, v, a = _evaluate(trajectory, t)
     q, dq, ddq = _joint_path(robot, tt, p, v, a, singularity_tol)
-    return JointReference(t=tt, q=q, dq=dq, ddq=ddq, p=p, v=v, a=a)
+    arrays = {"t": tt, "q": q, "dq": dq, "ddq": ddq, "p": p, "v": v, "a": a}
+    for arr in arrays.values():  # fresh and this function's own: taken without a copy
+        arr.setflags(write=False)
+    return JointReference(**arrays)

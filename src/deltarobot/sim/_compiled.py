@@ -33,7 +33,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from .._jit import njit, njit_parallel, prange
+from .._jit import njit, njit_kernel, njit_parallel, prange
 from .._kinematics_kernels import kinematic_state
 from ._drive_loop import run_drive
 from ._stages import (
@@ -53,23 +53,28 @@ def run_one(spec, out):
     """Simulate one closed loop in torque mode into ``out`` (:class:`Outputs`); returns
     ``(status, last_good_step)``. (``_drive_loop.run_drive`` runs a loop with its drive
     chain: a kernel of its own, compiled only when a drive is used.)"""
-    w = new_scratch(spec)
+    seed_noise(spec)
+    return _torque_mode_loop(spec, new_scratch(spec), out)
+
+
+@njit_kernel
+def _torque_mode_loop(spec, w, out):
+    """The loop of :func:`run_one` over its allocated work arrays: a kernel without
+    numba's runtime, so that reading the records' fields costs no reference counts."""
     h = spec.h
     n_steps = spec.n_steps
     ratio = spec.ratio
     nz = spec.nz
     n = 6 + nz
-    # the arrays of the hot loop as locals: taking a field of a record inside the loop
-    # costs a reference count each time in a kernel with numba's runtime
     x, xt, kbuf = w.x, w.xt, w.kbuf
     q, dq, z, zdot, acc, p = w.q, w.dq, w.z, w.zdot, w.acc, w.p
     tau, s, tau_stage, s_stage = w.tau, w.s, w.tau_stage, w.s_stage
     out_x, out_tau, out_s, out_p = out.x, out.tau, out.s, out.p
     geom, kin, jac, jdot = spec.geom, w.kin, w.jac, w.jdot
-    seed_noise(spec)
     stage_dt = (0.0, 0.5 * h, 0.5 * h, h)
     stage_ref = (0, 1, 1, 2)
-    out_x[0, :] = x
+    for i in range(n):
+        out_x[0, i] = x[i]
     for k in range(n_steps + 1):
         t = k * h
         if spec.sampled and k % ratio == 0:

@@ -67,7 +67,7 @@ def run_generic(spec: LoopSpec, ctrl: Controller, out: Outputs) -> None:
     sliding = getattr(ctrl, "sliding_variable", None)
     n, h, ratio, nz = spec.n_steps, spec.h, spec.ratio, spec.nz
     tlim = spec.torque_limit
-    fixed = (w.fm, w.fc, w.fg)
+    fixed = (w.m0, w.c0, w.g0)  # a frozen model's terms (new_scratch)
     state = {"k": 0}
 
     def control(t: float, q: FloatArray, dq: FloatArray, i: int, z: FloatArray) -> FloatArray:

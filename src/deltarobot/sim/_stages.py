@@ -148,9 +148,8 @@ def _law(spec, w, t, ri, measured, tau, s):
     model (unless frozen) takes its kinematics at a ``measured`` state itself, or else
     shares the plant's already in ``w`` (same geometry, same state: an RK4 stage)."""
     _load_reference(spec, w, ri)
-    m0, c0, g0 = w.fm, w.fc, w.fg
+    m0, c0, g0 = w.m0, w.c0, w.g0  # a frozen model's terms stay as new_scratch set them
     if not spec.frozen:
-        m0, c0, g0 = w.m0, w.c0, w.g0
         if measured:
             st = model_terms(
                 spec.geom, spec.model_params, w.q, w.dq, w.kin, w.p, w.jac, w.jdot, m0, c0, g0,

@@ -160,12 +160,9 @@ class Scratch(NamedTuple):
     m: FloatArray  # plant terms
     c: FloatArray
     g: FloatArray
-    m0: FloatArray  # controller-model terms
+    m0: FloatArray  # controller-model terms (a frozen model's, from the spec, for good)
     c0: FloatArray
     g0: FloatArray
-    fm: FloatArray  # frozen model terms, contiguous copies of the spec's
-    fc: FloatArray
-    fg: FloatArray
     pp: FloatArray  # plant coefficients with the payload of the moment
     rhs: FloatArray
     acc: FloatArray
@@ -201,9 +198,6 @@ def new_scratch(spec):
         np.empty(3),
         np.empty((3, 3)),
         np.empty((3, 3)),
-        np.empty((3, 3)),
-        np.empty((3, 3)),
-        np.empty(3),
         np.empty((3, 3)),
         np.empty((3, 3)),
         np.empty(3),

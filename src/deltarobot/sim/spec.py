@@ -12,6 +12,7 @@ per-run fields (:data:`PER_RUN`), built by :func:`stack_specs`.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from enum import Enum
@@ -35,6 +36,7 @@ from ..references import JointReference, joint_reference
 from ..robot import DeltaRobot
 from ..scenarios import ControllerModel, PlantKind, Scenario
 from ..timing import Timing
+from ..trajectories import Trajectory
 from . import records as R
 from .records import PER_RUN, LoopSpec
 
@@ -75,10 +77,31 @@ def plant_robot(scenario: Scenario) -> DeltaRobot:
 
 
 def half_step_reference(scenario: Scenario) -> JointReference:
-    """Joint reference on the half-step grid ``t = k h / 2``, ``k = 0 … 2N`` (checked)."""
+    """Joint reference on the half-step grid ``t = k h / 2``, ``k = 0 … 2N`` (checked).
+
+    The last few are kept (their arrays are read-only), so the runs of one path — a
+    batch, a sweep through ``simulate`` — share one.
+
+    Raises
+    ------
+    UnreachableError, SingularityError
+        The trajectory leaves the workspace.
+    """
     timing = scenario.timing
-    t = np.arange(2 * timing.n_steps + 1) * (0.5 * timing.step)
-    return joint_reference(scenario.robot, scenario.trajectory, t)
+    key = (scenario.robot, scenario.trajectory, timing.n_steps, timing.step)
+    try:
+        hash(key)
+    except TypeError:  # a trajectory of the user's that cannot be a key
+        return _reference_on_grid.__wrapped__(*key)
+    return _reference_on_grid(*key)  # type: ignore[arg-type]  # hashable: checked above
+
+
+@functools.lru_cache(maxsize=8)
+def _reference_on_grid(
+    robot: DeltaRobot, trajectory: Trajectory, n_steps: int, step: float
+) -> JointReference:
+    t = np.arange(2 * n_steps + 1) * (0.5 * step)
+    return joint_reference(robot, trajectory, t)
 
 
 def disturbance_table(scenario: Scenario) -> FloatArray:

@@ -24,14 +24,11 @@ from .. import metrics as _metrics
 from ..budget import check_memory, run_bytes
 from ..control import CompiledController
 from ..metrics import Metrics
-from ..references import JointReference
-from ..robot import DeltaRobot
 from ..scenarios import PlantKind, Scenario
 from ..sim import _compiled as C
 from ..sim._drive_loop import drive_summary
 from ..sim.records import LoopSpec, has_drive, new_outputs
 from ..sim.spec import build_spec, diverged, half_step_reference, stack_specs
-from ..trajectories import Trajectory
 from .errors import StudyError
 
 FloatArray = NDArray[np.float64]
@@ -87,26 +84,6 @@ _SHARED = (
     "controller_model",
     "torque_limit",
 )
-
-
-_REFERENCES: dict[tuple[DeltaRobot, Trajectory, float, float], JointReference] = {}
-
-
-def shared_reference(scenario: Scenario) -> JointReference:
-    """The joint reference on the half-step grid (cached: a batch shares it).
-
-    Raises
-    ------
-    UnreachableError
-        The trajectory leaves the workspace.
-    """
-    key = (scenario.robot, scenario.trajectory, scenario.duration, scenario.dt)
-    ref = _REFERENCES.get(key)
-    if ref is None:
-        if len(_REFERENCES) >= 8:
-            _REFERENCES.clear()
-        ref = _REFERENCES[key] = half_step_reference(scenario)
-    return ref
 
 
 def check_batchable(scenario: Scenario) -> None:
@@ -172,7 +149,7 @@ def batch_spec(jobs: Sequence[Job]) -> LoopSpec:
     if not jobs:
         raise StudyError("a batch needs at least one run")
     first = _check_shared(jobs)
-    ref = shared_reference(first)
+    ref = half_step_reference(first)
     return stack_specs([build_spec(job.scenario, ref) for job in jobs])
 
 
@@ -209,7 +186,7 @@ def run_jobs(jobs: Sequence[Job]) -> list[Outcome]:
         "run smaller chunks (--chunk) or shorter runs",
     )
     spec = batch_spec(jobs)
-    ref = shared_reference(first)
+    ref = half_step_reference(first)
     b = len(jobs)
     n = spec.n_steps
     drive = has_drive(spec)

@@ -21,8 +21,8 @@ from ..control import CompiledController
 from ..errors import DeltaRobotError
 from ..metrics import Metrics
 from ..scenarios import Scenario
-from ..sim.spec import build_spec
-from .batch import Job, Outcome, check_batchable, run_jobs, shared_reference
+from ..sim.spec import build_spec, half_step_reference
+from .batch import Job, Outcome, check_batchable, run_jobs
 from .errors import StudyError, study_seed
 from .gains import check_keys, scenario_with_gains
 from .sampling import VarySpec, check_specs, parameter_columns, sample
@@ -322,7 +322,7 @@ def _run_grouped(jobs: Sequence[Job]) -> list[Outcome]:
     groups: dict[int, list[Job]] = {}
     for job in jobs:
         sc = job.scenario
-        groups.setdefault(build_spec(sc, shared_reference(sc)).substeps, []).append(job)
+        groups.setdefault(build_spec(sc, half_step_reference(sc)).substeps, []).append(job)
     if len(groups) == 1:
         return run_jobs(jobs)
     return [o for group in groups.values() for o in run_jobs(group)]
