@@ -10,9 +10,13 @@ counterexample found that way belongs in the test as an ``@example``).
 
 from __future__ import annotations
 
+import dataclasses
 import os
 
+import pytest
 from hypothesis import settings
+
+import deltarobot as dr
 
 settings.register_profile("deterministic", derandomize=True, database=None, print_blob=True)
 settings.register_profile("ci", parent=settings.get_profile("deterministic"))
@@ -21,3 +25,21 @@ settings.register_profile("explore", derandomize=False)
 settings.load_profile(
     os.environ.get("HYPOTHESIS_PROFILE") or ("ci" if os.environ.get("CI") else "deterministic")
 )
+
+
+@pytest.fixture(scope="module")
+def base():
+    """thesis-circle shortened to 2.5 s, the shortest run the metrics' window allows."""
+    return dataclasses.replace(dr.load_scenario("thesis-circle"), duration=2.5)
+
+
+@pytest.fixture(scope="module")
+def result():
+    """A 2.2 s run of thesis-circle (the metrics, written by ``save``, need t > 2 s)."""
+    return dr.simulate(dataclasses.replace(dr.load_scenario("thesis-circle"), duration=2.2))
+
+
+@pytest.fixture(scope="module")
+def saved(result, tmp_path_factory):
+    """``result``'s run folder."""
+    return result.save(tmp_path_factory.mktemp("run") / "circle")

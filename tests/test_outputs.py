@@ -23,17 +23,6 @@ from deltarobot.report import animation, outputs
 SRC = Path(dr.__file__).resolve().parents[1]
 
 
-@pytest.fixture(scope="module")
-def result():
-    sc = dataclasses.replace(dr.load_scenario("thesis-circle"), duration=2.2)
-    return dr.simulate(sc)
-
-
-@pytest.fixture(scope="module")
-def saved(result, tmp_path_factory):
-    return result.save(tmp_path_factory.mktemp("run") / "circle")
-
-
 @pytest.fixture
 def no_simulation(monkeypatch):
     """Make simulate fail the test if a command reaches it."""

@@ -15,18 +15,6 @@ from deltarobot import run_folder
 from deltarobot.errors import ScenarioError
 
 
-@pytest.fixture(scope="module")
-def result():
-    # 2.2 s: the metrics (written by save) need samples past t = 2 s
-    sc = dataclasses.replace(dr.load_scenario("thesis-circle"), duration=2.2)
-    return dr.simulate(sc)
-
-
-@pytest.fixture(scope="module")
-def saved(result, tmp_path_factory):
-    return result.save(tmp_path_factory.mktemp("runs") / "circle")
-
-
 def assert_same_result(a, b):
     for f in dataclasses.fields(dr.SimulationResult):
         x, y = getattr(a, f.name), getattr(b, f.name)

@@ -17,11 +17,6 @@ VARY = ["mass_scale=0.2", "payload=0:0.5", "disturbance_phase=pi", "initial_erro
 N = 5
 
 
-@pytest.fixture(scope="module")
-def base():
-    return dataclasses.replace(load_scenario("thesis-circle"), duration=2.5)
-
-
 def _study(base, out, n=N, **kw):
     kw.setdefault("chunk", 2)
     return run_montecarlo(base, n, 9, VARY, out, progress=False, figures=False, **kw)

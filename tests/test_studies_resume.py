@@ -2,24 +2,17 @@
 study kind; the seed and list types of the API; outputs are whole files."""
 
 import csv
-import dataclasses
 import logging
 import shutil
 
 import pytest
 
 from deltarobot.cli import main
-from deltarobot.scenarios import load_scenario
 from deltarobot.studies import StudyError, run_montecarlo, run_pareto, run_sweep, run_tune
 from deltarobot.studies.store import atomic_output, read_results
 
 VARY = ["mass_scale=0.2", "payload=0:0.5"]
 N = 4
-
-
-@pytest.fixture(scope="module")
-def base():
-    return dataclasses.replace(load_scenario("thesis-circle"), duration=2.5)
 
 
 def _study(base, out, n=N, **kw):

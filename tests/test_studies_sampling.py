@@ -1,6 +1,5 @@
 """The --vary grammar, its errors, and reproducible per-run seeds and samples."""
 
-import dataclasses
 import math
 
 import numpy as np
@@ -9,11 +8,6 @@ import pytest
 from deltarobot.scenarios import load_scenario
 from deltarobot.studies import StudyError, parse_vary, run_seed, sample
 from deltarobot.studies.sampling import VARY_KEYS, Form, parameter_columns, parse_number
-
-
-@pytest.fixture(scope="module")
-def base():
-    return dataclasses.replace(load_scenario("thesis-circle"), duration=2.5)
 
 
 def test_grammar_forms_and_pi():
@@ -113,7 +107,6 @@ def test_sample_ranges_and_scenario(base):
 
 
 def test_coulomb_friction_key_reaches_the_plant():
-    from deltarobot.scenarios import load_scenario
     from deltarobot.studies.sampling import parse_vary, sample
 
     base = load_scenario("thesis-circle")

@@ -17,11 +17,6 @@ from deltarobot.studies.runner import metric_values
 from deltarobot.studies.store import read_results
 
 
-@pytest.fixture(scope="module")
-def base():
-    return dataclasses.replace(load_scenario("thesis-circle"), duration=2.5)
-
-
 def test_grid_grammar():
     (lin, log, lst) = parse_grid(["k=100:2000:3", "epsilon=1e-3:1e-1:3:log", "eta=1,pi"])
     assert lin.values == (100.0, 1050.0, 2000.0)
