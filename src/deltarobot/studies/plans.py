@@ -96,14 +96,20 @@ def metric_values(m: Metrics | None, drive: bool = False) -> dict[str, float]:
     return out
 
 
-def _drive_values(m: Metrics | None) -> dict[str, float]:
-    if m is None or m.peak_current_A is None or m.rms_current_A is None:
-        return dict.fromkeys(DRIVE_METRIC_COLUMNS, math.nan)
+def _per_joint(m: Metrics, lists: Mapping[str, tuple[str, ...]]) -> dict[str, float]:
+    """The per-joint (or per-axis) columns ``<name>_<suffix>`` of ``m``'s list metrics."""
     out: dict[str, float] = {}
-    for name, suffixes in _DRIVE_LISTS.items():
+    for name, suffixes in lists.items():
         values: list[float] = getattr(m, name)
         for value, suffix in zip(values, suffixes, strict=True):
             out[f"{name}_{suffix}"] = float(value)
+    return out
+
+
+def _drive_values(m: Metrics | None) -> dict[str, float]:
+    if m is None or m.peak_current_A is None or m.rms_current_A is None:
+        return dict.fromkeys(DRIVE_METRIC_COLUMNS, math.nan)
+    out = _per_joint(m, _DRIVE_LISTS)
     for name in _DRIVE_SCALARS:
         value = getattr(m, name)
         out[name] = math.nan if value is None else float(value)
@@ -115,11 +121,7 @@ def _drive_values(m: Metrics | None) -> dict[str, float]:
 def _base_values(m: Metrics | None) -> dict[str, float]:
     if m is None:
         return dict.fromkeys(METRIC_COLUMNS, math.nan)
-    out: dict[str, float] = {}
-    for name, suffixes in _LISTS.items():
-        values: list[float] = getattr(m, name)
-        for value, suffix in zip(values, suffixes, strict=True):
-            out[f"{name}_{suffix}"] = float(value)
+    out = _per_joint(m, _LISTS)
     for name in _SCALARS:
         out[name] = float(getattr(m, name))
     out["rms_joint_error_rad"] = float(np.sqrt(np.mean(np.square(m.rms_joint_error_rad))))
