@@ -47,3 +47,12 @@ def test_a_batch_is_checked_as_a_whole(monkeypatch):
 def test_simulate_takes_a_scenario():
     with pytest.raises(ScenarioError, match="takes a Scenario"):
         dr.simulate(None)
+
+
+def test_simulate_checks_the_scenario_it_is_given(base):
+    """A frozen dataclass can still be changed with object.__setattr__: simulate checks
+    the scenario again rather than trust it."""
+    broken = dataclasses.replace(base)
+    object.__setattr__(broken, "duration", -1.0)
+    with pytest.raises(ScenarioError, match="duration"):
+        dr.simulate(broken)

@@ -10,6 +10,7 @@ All three read one :class:`~deltarobot.sim.records.LoopSpec` from
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from typing import Any
 
@@ -109,6 +110,7 @@ def simulate(scenario: Scenario) -> SimulationResult:
         raise ScenarioError(
             f"simulate() takes a Scenario (dr.load_scenario(...)), got {type(scenario).__name__}"
         )
+    scenario = dataclasses.replace(scenario)  # checked again: a Scenario is frozen, not sealed
     timing = scenario.timing
     drive = not scenario.drive.ideal
     check_memory(
