@@ -55,11 +55,17 @@ from ._stages import (
     plant_acceleration,
     seed_noise,
 )
-from .records import DIVERGED, FloatArray, new_scratch
+from .records import (
+    DIVERGED,
+    S_COPPER,
+    S_CURRENT_SQUARED,
+    S_ELECTRICAL,
+    S_PEAK_CURRENT,
+    S_SHAFT,
+    FloatArray,
+    new_scratch,
+)
 
-#: columns of ``Outputs.stats``, per joint
-S_PEAK_CURRENT, S_CURRENT_SQUARED, S_ELECTRICAL, S_COPPER, S_SHAFT = 0, 1, 2, 3, 4
-N_STATS = 5
 #: the stage times of RK4 as fractions of the (sub)step
 STAGE_FRACTION = (0.0, 0.5, 0.5, 1.0)
 

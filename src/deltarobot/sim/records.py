@@ -108,6 +108,12 @@ PER_RUN = ("plant_params", "model_params", "gains", "run", "dist", "x0", "drive"
 PER_RUN = ("plant_params", "model_params", "gains", "run", "dist", "x0", "drive", "xd0")
 
 
+#: the columns of ``Outputs.stats`` (per joint): the drive's peak current [A] and its
+#: integrals ∫ i² [A² s], electrical, copper and shaft energy [J]
+S_PEAK_CURRENT, S_CURRENT_SQUARED, S_ELECTRICAL, S_COPPER, S_SHAFT = 0, 1, 2, 3, 4
+N_STATS = 5
+
+
 class Outputs(NamedTuple):
     """The logged series of one run (rows past a failure are left untouched).
 
@@ -128,7 +134,7 @@ class Outputs(NamedTuple):
 
 def new_outputs(n_steps: int, nz: int, batch: int | None = None, drive: bool = False) -> Outputs:
     """Zeroed :class:`Outputs` for ``n_steps`` steps (with a run axis if ``batch``); the
-    drive's series (one row each unless ``drive``) and its per-joint statistics (3, 5)."""
+    drive's series (one row each unless ``drive``) and its per-joint statistics (3, N_STATS)."""
     lead = () if batch is None else (batch,)
     rows = n_steps + 1 if drive else 1
     return Outputs(
@@ -139,7 +145,7 @@ def new_outputs(n_steps: int, nz: int, batch: int | None = None, drive: bool = F
         np.zeros((*lead, rows, 3)),
         np.zeros((*lead, rows, 3)),
         np.zeros((*lead, rows, 3)),
-        np.zeros((*lead, 3, 5)),
+        np.zeros((*lead, 3, N_STATS)),
     )
 
 
