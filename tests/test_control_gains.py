@@ -111,6 +111,11 @@ def test_registry():
         "anftsmc-norm",
         "pd",
         "computed-torque",
+        "dob-csmc",
+        "dob-anftsmc",
+        "tde-nftsmc",
+        "super-twisting",
+        "tv-nftsmc",
     }
     for name in ctl.NAMES:
         c = ctl.get(name)

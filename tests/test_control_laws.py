@@ -10,10 +10,12 @@ import deltarobot as dr
 import deltarobot.control as ctl
 from deltarobot.control import ReferenceSample, Switching
 from deltarobot.control import _kernels as K
+from deltarobot.control._law import control_law
 
 ROBOT = dr.presets.thesis()
 MODEL = dr.LumpedModel(ROBOT)
 RNG = np.random.default_rng(20240611)
+PERIOD = 1e-3  # s, the control period the sampled-only laws are evaluated at
 
 
 def sig(x, p):
@@ -222,13 +224,20 @@ def test_python_object_matches_kernel(name):
     zdot = np.full(ctrl.n_states, np.nan)
     s = np.full(3, np.nan)
     m, c, g = (np.ascontiguousarray(a) for a in terms)
-    status = K.control_law(
-        ctrl.kind, ctrl.gain_vector, 0.1, q, dq, ref.q, ref.dq, ref.ddq, z, m, c, g, tau, zdot, s
-    )
+    if ctrl.sampled_only:
+        z[-1] = 1.0  # TDE's "started" flag: past its first sample
+    status = control_law(
+        ctrl.kind, ctrl.gain_vector, 0.1, PERIOD, np.inf, q, dq, ref.q, ref.dq, ref.ddq, z, m, c,
+        g, tau, zdot, s,
+    )  # fmt: skip
     assert status == K.OK
-    np.testing.assert_array_equal(ctrl.output(0.1, q, dq, ref, z, terms), tau)
-    np.testing.assert_array_equal(ctrl.state_derivative(0.1, q, dq, ref, z, terms), zdot)
-    np.testing.assert_array_equal(ctrl.sliding_variable(0.1, q, dq, ref, z, terms), s)
+    again = ctrl.evaluate(0.1, q, dq, ref, z, terms, period=PERIOD)
+    for got, want in zip(again, (tau, zdot, s), strict=True):
+        np.testing.assert_array_equal(got, want)
+    if not ctrl.sampled_only:  # the protocol's methods take no period
+        np.testing.assert_array_equal(ctrl.output(0.1, q, dq, ref, z, terms), tau)
+        np.testing.assert_array_equal(ctrl.state_derivative(0.1, q, dq, ref, z, terms), zdot)
+        np.testing.assert_array_equal(ctrl.sliding_variable(0.1, q, dq, ref, z, terms), s)
     assert np.all(np.isfinite(tau))
 
 
@@ -238,16 +247,21 @@ def test_kernel_is_safe_at_zero_errors_and_rejects_unknown_kinds():
     terms = MODEL.terms(qd)
     for name in ctl.NAMES:
         ctrl = ctl.get(name)
-        tau, zdot, s = ctrl.evaluate(0.0, qd, np.zeros(3), ref, ctrl.initial_state(), terms)
-        # on the reference at rest: pure gravity compensation, nothing to adapt
+        z0 = ctrl.initial_state_at(qd, ref)
+        tau, zdot, s = ctrl.evaluate(0.0, qd, np.zeros(3), ref, z0, terms, period=PERIOD)
+        # on the reference at rest: pure gravity compensation, nothing to adapt (TDE
+        # records its first sample)
         np.testing.assert_allclose(tau, terms[2], atol=1e-14)
-        np.testing.assert_array_equal(zdot, 0.0)
+        if not ctrl.sampled_only:
+            np.testing.assert_array_equal(zdot, 0.0)
         np.testing.assert_array_equal(s, 0.0)
     out = np.full(3, 7.0)
-    status = K.control_law(
+    status = control_law(
         99,
         np.zeros(13),
         0.0,
+        PERIOD,
+        np.inf,
         qd,
         qd,
         qd,

@@ -1,9 +1,10 @@
 """Controllers for the Delta robot behind one protocol, with a compiled kernel.
 
 Built-in controllers (:class:`CSMC`, :class:`RNFTSMC`, :class:`ANFTSMC`,
-:class:`PDGravity`, :class:`ComputedTorque`) take a frozen gains dataclass and run
-through :func:`deltarobot.control._kernels.control_law`; :func:`get` builds one from a
-name in :data:`NAMES`. User controllers implement :class:`Controller`.
+:class:`PDGravity`, :class:`ComputedTorque`, and beyond the thesis :class:`DOBCSMC`,
+:class:`DOBANFTSMC`, :class:`TDENFTSMC`, :class:`SuperTwisting`, :class:`TVNFTSMC`)
+take a frozen gains dataclass and run through :func:`deltarobot.control._law.control_law`;
+:func:`get` builds one from a name in :data:`NAMES`. User controllers implement :class:`Controller`.
 """
 
 from __future__ import annotations
@@ -24,6 +25,14 @@ from .gain_sets import (
 )
 from .gains import ANFTSMCGains, CSMCGains, PDGains, RNFTSMCGains
 from .nftsmc import ANFTSMC, RNFTSMC, Adaptation
+from .robust import DOBANFTSMC, DOBCSMC, TDENFTSMC, TVNFTSMC, SuperTwisting
+from .robust_gains import (
+    DOBANFTSMCGains,
+    DOBCSMCGains,
+    SuperTwistingGains,
+    TDENFTSMCGains,
+    TVNFTSMCGains,
+)
 from .smc import CSMC
 from .switching import Switching, SwitchingKind
 
@@ -36,6 +45,11 @@ _FACTORIES: dict[str, Callable[[], CompiledController]] = {
     "anftsmc-norm": lambda: ANFTSMC(ANFTSMC_THESIS, adaptation=Adaptation.NORM),
     "pd": lambda: PDGravity(PD_DEFAULT),
     "computed-torque": lambda: ComputedTorque(COMPUTED_TORQUE_DEFAULT),
+    "dob-csmc": DOBCSMC,
+    "dob-anftsmc": DOBANFTSMC,
+    "tde-nftsmc": TDENFTSMC,
+    "super-twisting": SuperTwisting,
+    "tv-nftsmc": TVNFTSMC,
 }
 
 #: Names accepted by :func:`get`.
@@ -48,7 +62,9 @@ def get(name: str) -> CompiledController:
     ``csmc`` / ``anftsmc`` / ``rnftsmc``: default (tuning starting points);
     ``csmc-thesis``: Table 5.2 rescaled to SI; ``anftsmc-thesis``: §5.8 gains, per-joint
     adaptation; ``anftsmc-norm``: §5.8 gains with appendix E's norm adaptation;
-    ``pd``, ``computed-torque``: baselines. See docs/controllers.md.
+    ``pd``, ``computed-torque``: baselines; ``dob-csmc``, ``dob-anftsmc``,
+    ``tde-nftsmc``, ``super-twisting``, ``tv-nftsmc``: beyond the thesis, their tuned
+    sets for a real drive. See docs/controllers.md.
 
     Parameters
     ----------
@@ -79,11 +95,15 @@ __all__ = [
     "CSMC",
     "CSMC_DEFAULT",
     "CSMC_THESIS",
+    "DOBANFTSMC",
+    "DOBCSMC",
     "KG_IN2_TO_KG_M2",
     "NAMES",
     "PD_DEFAULT",
     "RNFTSMC",
     "RNFTSMC_DEFAULT",
+    "TDENFTSMC",
+    "TVNFTSMC",
     "ANFTSMCGains",
     "Adaptation",
     "CSMCGains",
@@ -91,12 +111,18 @@ __all__ = [
     "ComputedTorque",
     "ControlInputs",
     "Controller",
+    "DOBANFTSMCGains",
+    "DOBCSMCGains",
     "ModelTerms",
     "PDGains",
     "PDGravity",
     "RNFTSMCGains",
     "ReferenceSample",
+    "SuperTwisting",
+    "SuperTwistingGains",
     "Switching",
     "SwitchingKind",
+    "TDENFTSMCGains",
+    "TVNFTSMCGains",
     "get",
 ]

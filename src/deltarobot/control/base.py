@@ -6,7 +6,7 @@ derivative of ``z`` so that the simulator can integrate it, either together with
 plant at every RK4 stage (continuous, as Simulink's ode4 does) or at sample instants.
 
 Built-in controllers carry ``kind`` and ``gain_vector`` for the compiled path
-(:func:`deltarobot.control._kernels.control_law`); their Python methods call the same
+(:func:`deltarobot.control._law.control_law`); their Python methods call the same
 kernel, so both paths give the same numbers. User controllers implement
 :class:`Controller` in Python and run on the simulator's generic path.
 """
@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import _kernels as K
+from ._law import control_law
 
 FloatArray = NDArray[np.float64]
 
@@ -143,6 +144,8 @@ class CompiledController:
     name: str = "controller"
     gains_type: ClassVar[type[Any]]
     default_gains: ClassVar[Any]
+    #: a law that needs its control period (time-delay estimation) runs sampled only
+    sampled_only: ClassVar[bool] = False
 
     def __init__(self, gains: Any = None) -> None:
         if gains is None:
@@ -173,6 +176,16 @@ class CompiledController:
         """Internal state at t = 0, shape (n_states,)."""
         return np.zeros(self.n_states)
 
+    def initial_state_at(self, q0: FloatArray, ref0: ReferenceSample) -> FloatArray:
+        """Internal state at t = 0 for a run that starts at rest at ``q0`` (3,) [rad] on
+        the reference sample ``ref0``; :meth:`initial_state` unless a law starts from the
+        first measurement (an observer, the time-varying surface)."""
+        return self.initial_state()
+
+    def options(self) -> dict[str, Any]:
+        """The constructor's keyword options besides ``gains`` (to rebuild it with others)."""
+        return {}
+
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.gains!r})"
 
@@ -184,6 +197,9 @@ class CompiledController:
         ref: ReferenceSample,
         z: ArrayLike,
         model_terms: ModelTerms,
+        *,
+        period: float = 0.0,
+        torque_limit: float = np.inf,
     ) -> tuple[FloatArray, FloatArray, FloatArray]:
         """Torque, state derivative and sliding variable in one kernel call.
 
@@ -199,6 +215,11 @@ class CompiledController:
             Internal state.
         model_terms : (M0, C0, G0)
             Controller-model terms at ``(q, dq)``, see :data:`ModelTerms`.
+        period : float, keyword
+            Control period [s] of a sampled controller (0: continuous); a sampled
+            controller's ``zdot`` is what forward Euler over ``period`` advances ``z`` by.
+        torque_limit : float, keyword
+            The actuator limit [N m] the torque is clipped to (default none).
 
         Returns
         -------
@@ -208,7 +229,7 @@ class CompiledController:
         Raises
         ------
         ValueError
-            Wrong shapes or non-finite inputs.
+            Wrong shapes or non-finite inputs, or no ``period`` for a sampled-only law.
         """
         if not isinstance(ref, ReferenceSample):
             raise ValueError(f"ref must be a ReferenceSample, got {type(ref).__name__}")
@@ -223,10 +244,14 @@ class CompiledController:
         tau = np.empty(3)
         zdot = np.empty(self.n_states)
         s = np.empty(3)
-        status = K.control_law(
+        if self.sampled_only and not period > 0.0:
+            raise ValueError(f"{type(self).__name__} is a sampled controller: pass period > 0 [s]")
+        status = control_law(
             self.kind,
             self._gain_vector,
             float(t),
+            float(period),
+            float(torque_limit),
             q_,
             dq_,
             ref.q,

@@ -104,5 +104,9 @@ class ANFTSMC(CompiledController):
             return tuple(f"b{i}_hat_{j}" for i in range(3) for j in (1, 2, 3))
         return ("b0_hat", "b1_hat", "b2_hat")
 
+    def options(self) -> dict[str, object]:
+        """``{"adaptation": ...}``."""
+        return {"adaptation": self.adaptation}
+
     def __repr__(self) -> str:
         return f"ANFTSMC({self.gains!r}, adaptation={self.adaptation.value!r})"

@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._validate import real
-from . import _kernels as K
+from . import _primitives as K
 
 FloatArray = NDArray[np.float64]
 

@@ -8,7 +8,7 @@ overrides), :mod:`.builtin` (the shipped files), :mod:`.overrides` (``--set``).
 
 from .builtin import builtin_names
 from .controllers import build_controller
-from .enums import ControllerModel, ControlMode, PlantKind
+from .enums import ControllerModel, ControlMode, DelayCompensation, PlantKind
 from .overrides import apply_overrides, load_with_overrides, switch_controller
 from .parse import load_scenario, read_scenario_dict, scenario_from_dict
 from .scenario import Scenario, Sensor
@@ -16,6 +16,7 @@ from .scenario import Scenario, Sensor
 __all__ = [
     "ControlMode",
     "ControllerModel",
+    "DelayCompensation",
     "PlantKind",
     "Scenario",
     "Sensor",

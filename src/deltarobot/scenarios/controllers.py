@@ -52,7 +52,7 @@ def build_controller(name: str, gains: dict[str, Any] | None = None) -> Compiled
             values[key] = _switching(values[key], f"controller.gains.{key}")
     try:
         new_gains = dataclasses.replace(ctrl.gains, **values)
-        return type(ctrl)(new_gains, **_controller_options(ctrl))
+        return type(ctrl)(new_gains, **ctrl.options())
     except (TypeError, ValueError) as exc:
         raise ScenarioError(f"controller.gains for {name!r}: {exc}") from None
 
@@ -70,8 +70,3 @@ def _switching(table: dict[str, Any], key: str) -> control.Switching:
         return control.Switching(control.SwitchingKind[kind.upper()], table.get("parameter", 0.0))
     except ValueError as exc:
         raise ScenarioError(f"{key}: {exc}") from None
-
-
-def _controller_options(ctrl: CompiledController) -> dict[str, Any]:
-    adaptation = getattr(ctrl, "adaptation", None)
-    return {} if adaptation is None else {"adaptation": adaptation}

@@ -1,4 +1,5 @@
-"""The named choices of a scenario: plant, controller model and control mode."""
+"""The named choices of a scenario: plant, controller model, control mode and delay
+compensation."""
 
 from __future__ import annotations
 
@@ -26,3 +27,14 @@ class ControlMode(Enum):
 
     CONTINUOUS = "continuous"
     SAMPLED = "sampled"
+
+
+class DelayCompensation(Enum):
+    """What a sampled controller does about its known measurement delay ``sensor.delay``."""
+
+    NONE = "none"
+    """Nothing: it compares the delayed measurement with today's reference."""
+    ALIGN = "align"
+    """It shifts the delayed measurement by the reference's motion over the delay:
+    ``q̂ = q_meas + q_d(t) - q_d(t - D)`` (and the same for the rates), i.e. it assumes
+    the tracking error has not changed over the delay."""

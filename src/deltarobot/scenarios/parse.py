@@ -11,7 +11,9 @@ docs/scenarios.md and the built-in files for examples):
     [plant]        model = "rigid" | "lumped" | "mujoco"; timestep (mujoco) [s]
     [controller]   name = one of deltarobot.control.NAMES; model = "lumped" |
                    "lumped-frozen" | "rigid"; mode = "continuous" | "sampled";
-                   period [s]; [controller.gains] overrides fields of the gain set
+                   period [s]; delay_compensation = "none" | "align";
+                   gear_compensation = true | false (with a drive);
+                   [controller.gains] overrides fields of the gain set
     [trajectory]   name = one of deltarobot.trajectories.NAMES; other keys are its fields
     [disturbance]  thesis_scale (factor on §5.8's τ_d, 0 for none); phase_offset, 3 rows
                    of one offset per sinusoid [rad] added to its phase
@@ -48,7 +50,7 @@ from ..robot import DeltaRobot
 from ..run_folder import inf_from_text
 from .builtin import read_scenario_text
 from .controllers import build_controller
-from .enums import ControllerModel, ControlMode, PlantKind
+from .enums import ControllerModel, ControlMode, DelayCompensation, PlantKind
 from .scenario import Scenario, Sensor
 
 #: the top-level keys of a scenario file (two strings, the rest tables)
@@ -139,6 +141,14 @@ def _get_number(table: dict[str, Any], key: str, default: float, where: str) -> 
     return float(value)
 
 
+def _flag(table: dict[str, Any], key: str, where: str) -> bool:
+    """``table[key]`` as a bool (default false); anything but true or false is an error."""
+    value = table.get(key, False)
+    if not isinstance(value, bool):
+        raise ScenarioError(f"{where}.{key} must be true or false, got {value!r}")
+    return value
+
+
 def _drive(data: dict[str, Any]) -> Drive:
     """The ``[drive]`` table: a preset (``"ideal"`` by default) with any fields overriding
     it, or a name of your own with every field."""
@@ -201,7 +211,11 @@ def _from_dict(data: dict[str, Any]) -> Scenario:
             )
         robot = robot.replace(**{k: inf_from_text(v) for k, v in robot_tab.items()})
     plant = _table(data, "plant", {"model", "timestep"})
-    ctrl = _table(data, "controller", {"name", "model", "mode", "period", "gains"})
+    ctrl = _table(
+        data,
+        "controller",
+        {"name", "model", "mode", "period", "delay_compensation", "gear_compensation", "gains"},
+    )
     name = ctrl.get("name", "anftsmc")
     gains = ctrl.get("gains", {})
     if not isinstance(gains, dict):
@@ -232,6 +246,12 @@ def _from_dict(data: dict[str, Any]) -> Scenario:
         controller_model=_enum(ControllerModel, ctrl.get("model", "lumped"), "controller.model"),
         mode=_enum(ControlMode, ctrl.get("mode", "continuous"), "controller.mode"),
         control_period=_get_number(ctrl, "period", 1e-3, "controller"),
+        delay_compensation=_enum(
+            DelayCompensation,
+            ctrl.get("delay_compensation", "none"),
+            "controller.delay_compensation",
+        ),
+        gear_compensation=_flag(ctrl, "gear_compensation", "controller"),
         trajectory=trajectory,
         duration=_get_number(sim, "duration", 10.0, "simulation"),
         dt=_get_number(sim, "dt", 1e-3, "simulation"),

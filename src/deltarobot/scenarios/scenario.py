@@ -18,7 +18,7 @@ from ..robot import DeltaRobot
 from ..timing import Timing
 from ..trajectories import Trajectory
 from .controllers import build_controller
-from .enums import ControllerModel, ControlMode, PlantKind
+from .enums import ControllerModel, ControlMode, DelayCompensation, PlantKind
 from .serialise import scenario_to_dict, to_toml
 
 #: the largest sensor seed: the noise generator keeps 32 bits
@@ -88,6 +88,8 @@ class Scenario:
     controller_model: ControllerModel = ControllerModel.LUMPED
     mode: ControlMode = ControlMode.CONTINUOUS
     control_period: float = 1e-3
+    delay_compensation: DelayCompensation = DelayCompensation.NONE
+    gear_compensation: bool = False
     duration: float = 10.0
     dt: float = 1e-3
     disturbance: ThesisDisturbance | None = field(default_factory=ThesisDisturbance)
@@ -145,6 +147,16 @@ class Scenario:
                 f"drive.preset = {self.drive.preset!r} is a digital drive: its position "
                 "controller runs at the control period, so set controller.mode = 'sampled' "
                 "(and controller.period), or drive.preset = 'ideal' for torque mode"
+            )
+        if not isinstance(self.gear_compensation, bool):
+            got = self.gear_compensation
+            raise ScenarioError(f"controller.gear_compensation must be true or false, got {got!r}")
+        sampled_only = getattr(self.controller, "sampled_only", False)
+        if sampled_only and self.mode is not ControlMode.SAMPLED:
+            raise ScenarioError(
+                f"controller {self.controller_name!r} is a sampled controller (it differences "
+                "its measurements over the control period): set controller.mode = 'sampled' "
+                "and controller.period"
             )
         if (
             self.mode is ControlMode.CONTINUOUS
@@ -247,6 +259,7 @@ _ENUM_FIELDS: tuple[tuple[str, type[Enum], str], ...] = (
     ("plant", PlantKind, "plant.model"),
     ("controller_model", ControllerModel, "controller.model"),
     ("mode", ControlMode, "controller.mode"),
+    ("delay_compensation", DelayCompensation, "controller.delay_compensation"),
 )
 _RECORD_FIELDS: tuple[tuple[str, type, bool], ...] = (
     ("robot", DeltaRobot, False),

@@ -38,6 +38,8 @@ def scenario_to_dict(sc: Any) -> dict[str, Any]:
         "model": sc.controller_model.value,
         "mode": sc.mode.value,
         "period": sc.control_period,
+        "delay_compensation": sc.delay_compensation.value,
+        "gear_compensation": sc.gear_compensation,
     }
     if gains is not None and dataclasses.is_dataclass(gains) and not isinstance(gains, type):
         ctrl["gains"] = plain(dataclasses.asdict(gains))

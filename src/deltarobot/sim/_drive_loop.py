@@ -24,12 +24,14 @@ import numpy as np
 from .._jit import njit, njit_kernel
 from .._kinematics_kernels import kinematic_state
 from ..drive._kernels import (
+    D_BACKLASH,
     D_ENCODER_COUNTS,
     D_INDUCTANCE,
     D_KE,
     D_KT,
     D_RATIO,
     D_RESISTANCE,
+    D_STIFFNESS,
     D_VELOCITY_FILTER,
     N_PIECE,
     P_A1,
@@ -57,6 +59,7 @@ from ._stages import (
 )
 from .records import (
     DIVERGED,
+    R_GEAR_COMPENSATION,
     S_COPPER,
     S_CURRENT_SQUARED,
     S_ELECTRICAL,
@@ -68,6 +71,9 @@ from .records import (
 
 #: the stage times of RK4 as fractions of the (sub)step
 STAGE_FRACTION = (0.0, 0.5, 0.5, 1.0)
+#: N m (link side): the torque over which the gear compensation moves from one side of
+#: the play to the other (``tanh``), a small fraction of the robots' gravity torques
+GEAR_SIDE_TORQUE = 0.05
 
 
 @njit_kernel
@@ -164,8 +170,9 @@ def _current_substep(d, ds, hs, k, sub, out):
 def drive_measure(spec, w, ds, k):
     """What the drive measures at control sample ``k // ratio`` into ``w.q``, ``w.dq``:
     the motor encoder and the low-pass filtered difference of its angles (the exact motor
-    angle and rate with ``encoder_counts = 0``), through the sensor chain's noise and
-    delay."""
+    angle and rate with ``encoder_counts = 0``), less the expected gear deflection under
+    the held command ``w.tau`` when the controller compensates it, through the sensor
+    chain's noise and delay."""
     d = spec.drive
     quantum = _encoder_quantum(d)
     period = spec.ratio * spec.h
@@ -182,7 +189,18 @@ def drive_measure(spec, w, ds, k):
         else:  # an ideal sensor on the motor: its exact angle and rate
             ds.reading[j] = xd[j]
             ds.reading[3 + j] = xd[3 + j]
+        if spec.run[R_GEAR_COMPENSATION] != 0.0:
+            ds.reading[j] -= gear_deflection(d, w.tau[j])
     measure(spec, w, k, ds.reading)
+
+
+@njit_kernel
+def gear_deflection(d, tau):
+    """The gear's deflection ``q_m - q`` [rad] that the controller expects under its own
+    torque command ``tau`` [N m]: the wind-up ``τ/k`` and half the play on the loaded
+    side, ``(b/2) tanh(τ/τ_s)`` with ``τ_s = GEAR_SIDE_TORQUE`` (the side is uncertain
+    near zero torque)."""
+    return tau / d[D_STIFFNESS] + 0.5 * d[D_BACKLASH] * math.tanh(tau / GEAR_SIDE_TORQUE)
 
 
 @njit_kernel

@@ -13,12 +13,14 @@ import math
 import numpy as np
 
 from .._jit import njit, njit_kernel
-from ..control._kernels import control_law
+from ..control._law import control_law
+from ..control._primitives import solve_spd
 from ..dynamics._kernels import N_PARAMS, P_K_BB, P_MG_PLATFORM, model_terms, terms_from_kinematics
 from ..dynamics.friction import N_FRICTION_PARAMS, friction_torque
 from ..kinematics import DIRECT_SINGULARITY_TOL
 from .records import (
     MAX_RATE,
+    R_ALIGN,
     R_DELAY,
     R_FRICTION,
     R_NOISE_DQ,
@@ -55,36 +57,6 @@ def payload_mass(run, t):
 
 
 @njit_kernel
-def _solve_spd(m, rhs, out):
-    """``out = m⁻¹ rhs`` by cofactors; False unless ``m`` has a positive determinant."""
-    c00 = m[1, 1] * m[2, 2] - m[1, 2] * m[2, 1]
-    c01 = m[1, 2] * m[2, 0] - m[1, 0] * m[2, 2]
-    c02 = m[1, 0] * m[2, 1] - m[1, 1] * m[2, 0]
-    det = m[0, 0] * c00 + m[0, 1] * c01 + m[0, 2] * c02
-    if not det > 0.0:
-        return False
-    c11 = m[0, 0] * m[2, 2] - m[0, 2] * m[2, 0]
-    c12 = m[0, 1] * m[2, 0] - m[0, 0] * m[2, 1]
-    c22 = m[0, 0] * m[1, 1] - m[0, 1] * m[1, 0]
-    c10 = m[0, 2] * m[2, 1] - m[0, 1] * m[2, 2]
-    c20 = m[0, 1] * m[1, 2] - m[0, 2] * m[1, 1]
-    c21 = m[0, 2] * m[1, 0] - m[0, 0] * m[1, 2]
-    out[0] = (c00 * rhs[0] + c10 * rhs[1] + c20 * rhs[2]) / det
-    out[1] = (c01 * rhs[0] + c11 * rhs[1] + c21 * rhs[2]) / det
-    out[2] = (c02 * rhs[0] + c12 * rhs[1] + c22 * rhs[2]) / det
-    return True
-
-
-@njit_kernel
-def _saturate(tau, tlim):
-    for i in range(3):
-        if tau[i] > tlim:
-            tau[i] = tlim
-        elif tau[i] < -tlim:
-            tau[i] = -tlim
-
-
-@njit_kernel
 def finite_state(x):
     """Whether ``[q, q̇, z]`` is finite with every joint rate below ``MAX_RATE``."""
     for i in range(x.shape[0]):
@@ -109,7 +81,8 @@ def seed_noise(spec):
 def measure(spec, w, k, x):
     """The sensor chain at control sample ``k // ratio``: the noisy, quantised reading of
     the true ``x[0:6] = [q, q̇]`` is stored, and the reading ``delay`` samples old (the
-    first one before that) is loaded into ``w.q``, ``w.dq``."""
+    first one before that) is loaded into ``w.q``, ``w.dq``; with ``align`` on, shifted
+    by the reference's motion since that reading was taken."""
     run = spec.run
     j = k // spec.ratio
     noise_q = run[R_NOISE_Q]
@@ -131,6 +104,12 @@ def measure(spec, w, k, x):
     for i in range(3):
         w.q[i] = w.meas[jd, i]
         w.dq[i] = w.meas[jd, 3 + i]
+    if run[R_ALIGN] != 0.0:  # the error assumed unchanged over the delay
+        now = 2 * k
+        then = 2 * jd * spec.ratio
+        for i in range(3):
+            w.q[i] += spec.q_ref[now, i] - spec.q_ref[then, i]
+            w.dq[i] += spec.dq_ref[now, i] - spec.dq_ref[then, i]
 
 
 @njit_kernel
@@ -161,10 +140,11 @@ def _law(spec, w, t, ri, measured, tau, s):
             terms_from_kinematics(
                 spec.model_params, spec.geom[2], w.q, w.dq, w.u, w.w, w.jac, w.jdot, m0, c0, g0
             )
+    period = spec.ratio * spec.h if spec.sampled else 0.0
     control_law(
-        spec.kind, spec.gains, t, w.q, w.dq, w.qd, w.dqd, w.ddqd, w.z, m0, c0, g0, tau, w.zdot, s
-    )
-    _saturate(tau, spec.torque_limit)
+        spec.kind, spec.gains, t, period, spec.torque_limit, w.q, w.dq, w.qd, w.dqd, w.ddqd,
+        w.z, m0, c0, g0, tau, w.zdot, s,
+    )  # fmt: skip
     return 0
 
 
@@ -202,4 +182,4 @@ def plant_acceleration(spec, w, t):
             - w.g[i]
             - (c[i, 0] * dq[0] + c[i, 1] * dq[1] + c[i, 2] * dq[2])
         )
-    return _solve_spd(w.m, w.rhs, w.acc)
+    return solve_spd(w.m, w.rhs, w.acc)

@@ -42,12 +42,15 @@ RUN = Layout(
     noise_dq                      | rad/s | standard deviation of the rate noise
     quantum                       | rad   | encoder step (0: no quantisation)
     delay                         | –     | measurement delay in control periods
+    align                         | –     | 1: reading moved by the reference over the delay
+    gear_compensation             | –     | 1: the drive's reading less the expected gear deflection
     seed                          | –     | seed of the noise generator
     friction[{N_FRICTION_PARAMS}] | –     | the plant's joint friction (zeros: none)
     """,
 )
 (R_PAYLOAD_MASS, R_PAYLOAD_PERIOD, R_PAYLOAD_DUTY, R_PAYLOAD_PHASE, R_NOISE_Q, R_NOISE_DQ,
- R_QUANTUM, R_DELAY, R_SEED, R_FRICTION) = RUN.indices(*RUN.names)  # fmt: skip
+ R_QUANTUM, R_DELAY, R_ALIGN, R_GEAR_COMPENSATION, R_SEED,
+ R_FRICTION) = RUN.indices(*RUN.names)  # fmt: skip
 N_RUN = RUN.size
 
 
@@ -98,10 +101,6 @@ class LoopSpec(NamedTuple):
     drive: FloatArray
     xd0: FloatArray
     substeps: int
-
-
-#: the fields that carry a run axis in a batch; the others are shared by its runs
-PER_RUN = ("plant_params", "model_params", "gains", "run", "dist", "x0", "drive", "xd0")
 
 
 #: the fields that carry a run axis in a batch; the others are shared by its runs

@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 
 from .. import _kinematics_kernels as K
 from .._kinematics_kernels import N_WORK
-from ..control import CompiledController
+from ..control import CompiledController, ReferenceSample
 from ..disturbances import SinusoidalDisturbance
 from ..drive._kernels import COULOMB_SMOOTHING, DRIVE
 from ..dynamics import ConstantLumpedModel
@@ -34,7 +34,7 @@ from ..errors import ScenarioError, SimulationDivergedError
 from ..kinematics import DIRECT_SINGULARITY_TOL
 from ..references import JointReference, joint_reference
 from ..robot import DeltaRobot
-from ..scenarios import ControllerModel, PlantKind, Scenario
+from ..scenarios import ControllerModel, DelayCompensation, PlantKind, Scenario
 from ..timing import Timing
 from ..trajectories import Trajectory
 from . import records as R
@@ -146,6 +146,8 @@ def run_settings(scenario: Scenario, timing: Timing) -> FloatArray:
         noise_dq=sensor.noise_dq,
         quantum=2.0 * math.pi / sensor.counts_per_rev if sensor.counts_per_rev else 0.0,
         delay=timing.delay_cycles,
+        align=float(scenario.delay_compensation is DelayCompensation.ALIGN),
+        gear_compensation=float(scenario.gear_compensation),
         seed=sensor.seed,
     )
     if scenario.friction is not None:
@@ -230,9 +232,15 @@ def build_spec(scenario: Scenario, reference: JointReference | None = None) -> L
         else (R.PYTHON_CONTROLLER, np.zeros(1))
     )
     nz = int(ctrl.n_states)
-    z0 = np.asarray(ctrl.initial_state(), dtype=float)
     # at rest on the first point, or off it by the scenario's initial error
-    x0 = np.concatenate([ref.q[0] + np.asarray(scenario.initial_error), np.zeros(3), z0])
+    q0 = ref.q[0] + np.asarray(scenario.initial_error)
+    z0 = np.asarray(
+        ctrl.initial_state_at(q0, ReferenceSample(ref.q[0], ref.dq[0], ref.ddq[0]))
+        if isinstance(ctrl, CompiledController)
+        else ctrl.initial_state(),
+        dtype=float,
+    )
+    x0 = np.concatenate([q0, np.zeros(3), z0])
     drive, xd0, substeps = drive_settings(scenario, timing, plant_params, x0[0:3])
     return LoopSpec(
         robot.geometry(), plant_params, model_params, frozen, fixed,  # the two models

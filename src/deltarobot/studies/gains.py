@@ -36,6 +36,11 @@ DEFAULT_KEYS = {
     "ANFTSMC": ("k", "eta", "epsilon"),
     "PDGravity": ("kp", "kd"),
     "ComputedTorque": ("kp", "kd"),
+    "DOBCSMC": ("lam", "k_pd", "observer_bandwidth"),
+    "DOBANFTSMC": ("k", "eta", "observer_bandwidth"),
+    "TDENFTSMC": ("k", "eta", "filter_hz"),
+    "SuperTwisting": ("lam", "k1", "k2"),
+    "TVNFTSMC": ("k", "eta", "epsilon"),
 }
 
 
@@ -135,10 +140,7 @@ def with_gains(ctrl: CompiledController, values: Mapping[str, float]) -> Compile
             changes[key] = (v, v, v)
         else:
             changes[key] = v
-    new = dataclasses.replace(g, **changes)
-    adaptation = getattr(ctrl, "adaptation", None)
-    options = {} if adaptation is None else {"adaptation": adaptation}
-    return type(ctrl)(new, **options)
+    return type(ctrl)(dataclasses.replace(g, **changes), **ctrl.options())
 
 
 def scenario_with_gains(
