@@ -63,8 +63,9 @@ def simulate(ctrl, t_end=0.5, dt=1e-3):
 
 # RMS joint error over the last 0.1 s must fall below this fraction of the 0.05 rad start
 # error (measured: 0.001 to 0.07; the thesis CSMC gains, rescaled to SI, are weak,
-# K_pd/M ≈ 2/s: 0.65)
-BOUND = {"csmc-thesis": 0.8}
+# K_pd/M ≈ 2/s: 0.65; super-twisting's set, tuned for a drive whose gear mode allows
+# only a slow surface, Λ = 4.45/s: 0.14)
+BOUND = {"csmc-thesis": 0.8, "super-twisting": 0.2}
 
 
 @pytest.mark.parametrize("name", ctl.NAMES)

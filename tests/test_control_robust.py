@@ -21,7 +21,7 @@ from deltarobot.studies import Job, run_jobs
 ROBOT = dr.presets.thesis()
 MODEL = dr.LumpedModel(ROBOT)
 PERIOD = 1e-3  # s
-LIMIT = 6.0  # N m, low enough that some random cases saturate (the random cases)
+LIMIT = 1.0  # N m, low enough that some random cases saturate
 NEW = ("dob-csmc", "dob-anftsmc", "tde-nftsmc", "super-twisting", "tv-nftsmc")
 
 
@@ -134,12 +134,13 @@ def test_kernel_equals_the_numpy_form(name):
         if name in ("dob-csmc", "dob-anftsmc"):
             z[-9:-6] = q + rng.normal(0, 1e-3, 3)  # the observer near the measurement
         t = 0.05 * case
-        got = ctrl.evaluate(t, q, dq, ref, z, terms, period=PERIOD, torque_limit=LIMIT)
-        want = law(name, ctrl.gains, t, q, dq, ref, z, terms)
+        limit = LIMIT if case % 2 else np.inf  # every other case without a limit
+        got = ctrl.evaluate(t, q, dq, ref, z, terms, period=PERIOD, torque_limit=limit)
+        want = law(name, ctrl.gains, t, q, dq, ref, z, terms, limit=limit)
         for g_, w_, what in zip(got, want, ("tau", "zdot", "s"), strict=True):
             np.testing.assert_allclose(g_, w_, rtol=1e-9, atol=1e-9, err_msg=f"{name} {what}")
         saturated += bool(np.any(np.abs(got[0]) == LIMIT))
-    assert 0 < saturated < 40  # both branches of the limit were exercised
+    assert saturated > 0  # the limit was exercised
 
 
 def test_tde_first_sample_uses_the_model_bias():
@@ -173,8 +174,12 @@ def test_tv_nftsmc_has_no_reaching_phase():
     base = dataclasses.replace(
         load_scenario("thesis-circle"), duration=1.0, initial_error=(0.04, -0.03, 0.02)
     )
-    tv = simulate(base.with_controller("tv-nftsmc"))
-    plain = simulate(base.with_controller("anftsmc"))  # the same gains, nominal surface
+    # the tuned ANFTSMC (the thesis's world: a torque source) on both surfaces
+    g = ctl.ANFTSMC_DEFAULT
+    same = {f.name: getattr(g, f.name) for f in dataclasses.fields(ctl.ANFTSMCGains)}
+    tv_ctrl = ctl.TVNFTSMC(ctl.TVNFTSMCGains(**same, tv_time=0.1))
+    tv = simulate(dataclasses.replace(base, controller=tv_ctrl))
+    plain = simulate(dataclasses.replace(base, controller=ctl.ANFTSMC(g)))
     # the time-varying surface starts at 0; the nominal one at the initial error
     assert np.max(np.abs(tv.s[0])) < 1e-12
     assert np.max(np.abs(plain.s[0])) > 1.0
@@ -192,7 +197,7 @@ def test_super_twisting_gains_meet_levant_condition():
     assert not levant_condition(31.2, 2000.0, 200.0)
     assert not levant_condition(1e3, 150.0, 200.0)  # k2 must exceed the rate bound
     with pytest.raises(ValueError, match=r"joint 1's k1 = 10.0, k2 = 2000.0 .* k1 >= 31.27"):
-        ctl.SuperTwistingGains(k1=(40.0, 10.0, 40.0))
+        ctl.SuperTwistingGains(k1=(40.0, 10.0, 40.0), k2=2000.0, disturbance_rate=200.0)
     with pytest.raises(ValueError, match="disturbance_rate"):
         ctl.SuperTwistingGains(disturbance_rate=-1.0)
     ctl.SuperTwistingGains(k1=1.0, k2=1.0, disturbance_rate=0.0)  # no bound: any k1, k2 > 0

@@ -64,10 +64,10 @@ class DOBCSMCGains(_Appended, CSMCGains):
         A gain is outside its range (the message names it).
     """
 
-    lam: Vec3Like = 60.0
-    k_pd: Vec3Like = 2.0
+    lam: Vec3Like = 50.0
+    k_pd: Vec3Like = 5.0
     k_s: Vec3Like = 0.05
-    observer_bandwidth: float = 250.0
+    observer_bandwidth: float = 58.0
     APPENDED = _OBSERVER
 
 
@@ -82,13 +82,13 @@ class DOBANFTSMCGains(_Appended, ANFTSMCGains):
         A gain is outside its range (the message names it).
     """
 
-    k: float = 100.0
-    eta: float = 1.0
+    k: float = 300.0
+    eta: float = 3.0
     lambda0: float = 0.0
     lambda1: float = 0.0
     lambda2: float = 0.0
     switching: Switching = field(default_factory=lambda: Switching.tanh(1e-3))
-    observer_bandwidth: float = 250.0
+    observer_bandwidth: float = 60.0
     APPENDED = _OBSERVER
 
 
@@ -111,6 +111,9 @@ class TVNFTSMCGains(_Appended, ANFTSMCGains):
         A gain is outside its range (the message names it).
     """
 
+    k: float = 127.0
+    eta: float = 3.0
+    switching: Switching = field(default_factory=lambda: Switching.tanh(7.5e-4))
     tv_time: float = 0.1
     APPENDED = (("tv_time", "tv_time (τ)", "s"),)
 
@@ -125,7 +128,7 @@ class TDENFTSMCGains(_NFTSMGains):
         As :class:`~deltarobot.control.RNFTSMCGains`; the switching gain is η alone (the
         estimate Ĥ stands for the bounds).
     m_bar : None, float or (3,)
-        M̄ [kg m²]: None (default) the controller model's M0(q), else a constant
+        M̄ [kg m²]: None for the controller model's M0(q), else a constant
         diagonal, each > 0. TDE is stable while ``‖I - M⁻¹ M̄‖ < 1``: M̄ below twice
         the true inertia (the drive's reflected rotor included).
     filter_hz : float
@@ -137,10 +140,10 @@ class TDENFTSMCGains(_NFTSMGains):
         A gain is outside its range (the message names it).
     """
 
-    k: float = 400.0
+    k: float = 507.0
     eta: float = 1.0
-    m_bar: Vec3Like | None = None
-    filter_hz: float = 100.0
+    m_bar: Vec3Like | None = 0.00616
+    filter_hz: float = 77.5
     switching: Switching = field(default_factory=lambda: Switching.tanh(1e-3))
     e2_switching: Switching | None = None
 
@@ -199,11 +202,11 @@ class SuperTwistingGains:
         A gain is outside its range, or (k1, k2) do not meet the condition for L.
     """
 
-    lam: Vec3Like = 60.0
-    k1: Vec3Like = 40.0
-    k2: Vec3Like = 2000.0
-    k: Vec3Like = 40.0
-    disturbance_rate: float = 200.0
+    lam: Vec3Like = 4.45
+    k1: Vec3Like = 14.9
+    k2: Vec3Like = 151.0
+    k: Vec3Like = 20.0
+    disturbance_rate: float = 20.0
 
     def __post_init__(self) -> None:
         n = "SuperTwistingGains"

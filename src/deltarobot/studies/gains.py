@@ -38,7 +38,7 @@ DEFAULT_KEYS = {
     "ComputedTorque": ("kp", "kd"),
     "DOBCSMC": ("lam", "k_pd", "observer_bandwidth"),
     "DOBANFTSMC": ("k", "eta", "observer_bandwidth"),
-    "TDENFTSMC": ("k", "eta", "filter_hz"),
+    "TDENFTSMC": ("k", "m_bar", "filter_hz"),
     "SuperTwisting": ("lam", "k1", "k2"),
     "TVNFTSMC": ("k", "eta", "epsilon"),
 }

@@ -56,6 +56,12 @@ DEFAULT_GRIDS: dict[str, tuple[str, ...]] = {
     "RNFTSMC": ("k=80:1280:5:log", "epsilon=2.5e-4:8e-3:4:log"),
     "PDGravity": ("kp=25:400:5:log", "kd=1.5:24:4:log"),
     "ComputedTorque": ("kp=225:3600:5:log", "kd=15:120:4:log"),
+    # beyond the thesis: around the sets tuned on thesis-circle-drive
+    "DOBCSMC": ("lam=12.5:200:5:log", "observer_bandwidth=15:120:4:log"),
+    "DOBANFTSMC": ("k=75:1200:5:log", "observer_bandwidth=15:120:4:log"),
+    "TDENFTSMC": ("k=125:2000:5:log", "filter_hz=20:160:4:log"),
+    "SuperTwisting": ("lam=1.1:18:5:log", "k2=60:480:4:log"),
+    "TVNFTSMC": ("k=32:512:5:log", "epsilon=2.5e-4:8e-3:4:log"),
 }
 
 
