@@ -145,7 +145,7 @@ def test_run_folder_scenario_reproduces_the_run(tmp_path, capsys):
     capsys.readouterr()
     a, b = (json.loads((d / "metrics.json").read_text()) for d in (first, again))
     for m in (a, b):  # wall-clock times differ
-        for key in ("wall_time_s", "loop_time_s", "loop_includes_jit"):
+        for key in ("wall_time_s", "loop_time_s", "compile_time_s"):
             m["info"].pop(key)
     assert a == b
     assert (first / "timeseries.csv").read_bytes() == (again / "timeseries.csv").read_bytes()

@@ -56,7 +56,11 @@ def _run(args: argparse.Namespace) -> int:
     for line in drive_lines(result.metrics, sc):
         print(line)
     info = result.info
-    jit = ", first call: includes loading the compiled kernels" if info["loop_includes_jit"] else ""
+    jit = (
+        f", after {info['compile_time_s']:.1f} s compiling or loading the kernels"
+        if info["compile_time_s"] > 0.05
+        else ""
+    )
     print(
         f"simulated {sc.duration:g} s in {info['wall_time_s']:.2f} s (loop "
         f"{1e3 * info['loop_time_s'] / sc.duration:.1f} ms per simulated second{jit}); "

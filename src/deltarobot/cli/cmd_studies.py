@@ -207,10 +207,7 @@ def _montecarlo(args: argparse.Namespace) -> int:
         + (f"; {prog.skipped} were already done" if prog.skipped else "")
     )
     if prog.ran:
-        print(
-            f"ran {prog.ran} runs in {prog.wall_s:.1f} s: {prog.throughput:.0f} simulated "
-            "robot-seconds per wall-second"
-        )
+        print(prog.summary())
     print(f"results in {out}/ (results.csv, summary.csv, report.md, worst/*.toml)")
     return 0
 

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .._compiling import first_call, is_first_call
 from ..budget import check_memory, run_bytes
 from ..errors import ScenarioError
 from ..scenarios import PlantKind, Scenario
@@ -122,8 +123,12 @@ def simulate(scenario: Scenario) -> SimulationResult:
     spec = build_spec(scenario, reference)
     stepping = loop_path(scenario) is Path.STEPPING
     kernel = C.controller_step if stepping else C.loop_kernel(spec)
-    # False under NUMBA_DISABLE_JIT, where the kernels are plain functions
-    first_call = hasattr(kernel, "signatures") and not kernel.signatures
+    compile_start = time.perf_counter()
+    if is_first_call(kernel):  # compile (or load) on a short copy: kept out of the loop time
+        with first_call(kernel):
+            short = dataclasses.replace(scenario, duration=2 * timing.control_period)
+            run_spec(short, build_spec(short, half_step_reference(short)))
+    compile_time = time.perf_counter() - compile_start
     loop_start = time.perf_counter()
     out = run_spec(scenario, spec)
     loop_time = time.perf_counter() - loop_start
@@ -138,7 +143,7 @@ def simulate(scenario: Scenario) -> SimulationResult:
         "duration_s": scenario.duration,
         "wall_time_s": time.perf_counter() - start,
         "loop_time_s": loop_time,
-        "loop_includes_jit": first_call,
+        "compile_time_s": compile_time,
         "notes": loop_notes(scenario),
     }
     names = getattr(scenario.controller, "state_names", None)

@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import metrics as _metrics
+from .._compiling import first_call
 from ..budget import check_memory, run_bytes
 from ..control import CompiledController
 from ..metrics import Metrics
@@ -193,7 +194,9 @@ def run_jobs(jobs: Sequence[Job]) -> list[Outcome]:
     out = new_outputs(n, spec.nz, batch=b, drive=drive)
     status = np.zeros(b, dtype=np.int64)
     last = np.zeros(b, dtype=np.int64)
-    (C.run_batch_drive if drive else C.run_batch)(spec, out, status, last)
+    kernel = C.run_batch_drive if drive else C.run_batch
+    with first_call(kernel):
+        kernel(spec, out, status, last)
     t = ref.t[::2]
     q_ref = ref.q[::2]
     p_ref = ref.p[::2]

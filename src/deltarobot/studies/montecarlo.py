@@ -236,10 +236,7 @@ def report_markdown(
         "- varied: " + (", ".join(f"`{t}`" for t in spec_texts(specs)) or "nothing (nominal)"),
     ]
     if progress is not None and progress.ran:
-        out.append(
-            f"- this session ran {progress.ran} runs in {progress.wall_s:.1f} s "
-            f"({progress.throughput:.0f} simulated robot-seconds per wall-second)"
-        )
+        out.append(f"- this session {progress.summary()}")
     out += [
         "",
         "## Metrics over the finished runs",

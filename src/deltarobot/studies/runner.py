@@ -19,6 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from .._compiling import compile_seconds
 from . import lock as _lock
 from . import store as _store
 from .backends import Backend, LocalBackend
@@ -68,11 +69,28 @@ class Progress:
     simulated_s: float = 0.0
     dropped_partial: bool = False
     repairs: str = ""  #: what resuming repaired in the results file, one line ('' if nothing)
+    compile_s: float = 0.0  #: wall time of the chunks that compiled the kernels
+    compile_simulated_s: float = 0.0  #: robot-seconds simulated in those chunks
 
     @property
     def throughput(self) -> float:
-        """Simulated robot-seconds per wall-second."""
-        return self.simulated_s / self.wall_s if self.wall_s > 0 else math.nan
+        """Simulated robot-seconds per wall-second, leaving out the chunks that compiled
+        the kernels (nan when every chunk did)."""
+        wall, simulated = self.wall_s - self.compile_s, self.simulated_s - self.compile_simulated_s
+        return simulated / wall if wall > 0 and simulated > 0 else math.nan
+
+    def summary(self) -> str:
+        """``ran N runs in T s (R simulated robot-seconds per wall-second)``, saying how
+        long compiling the kernels took, which the rate leaves out."""
+        rate = self.throughput
+        text = f"ran {self.ran} runs in {self.wall_s:.1f} s (" + (
+            f"{rate:.0f} simulated robot-seconds per wall-second"
+            if math.isfinite(rate)
+            else "throughput not measured: the only chunk compiled the kernels"
+        )
+        if self.compile_s > 0:
+            text += f"; {self.compile_s:.1f} s of it compiling the kernels, left out of the rate"
+        return text + ")"
 
 
 def execute(
@@ -123,16 +141,24 @@ def execute(
         disable=not progress,
         dynamic_ncols=True,
     )
+    compiled, chunk_start = compile_seconds(), start
     try:
         for rows in backend.map(plan, chunks(pending, chunk)):
             results.append(rows)
             report.ran += len(rows)
-            report.simulated_s += sum(
+            simulated = sum(
                 duration if r["status"] == "ok" else _finite(r["stopped_at_s"]) for r in rows
             )
+            report.simulated_s += simulated
             report.wall_s = time.perf_counter() - start
+            if compile_seconds() > compiled:  # this chunk compiled the kernels
+                compiled = compile_seconds()
+                report.compile_s += report.wall_s - (chunk_start - start)
+                report.compile_simulated_s += simulated
+            chunk_start = time.perf_counter()
             bar.update(len(rows))
-            bar.set_postfix_str(f"{report.throughput:.0f} robot-s/s", refresh=False)
+            if math.isfinite(report.throughput):
+                bar.set_postfix_str(f"{report.throughput:.0f} robot-s/s", refresh=False)
     finally:
         bar.close()
         report.wall_s = time.perf_counter() - start

@@ -363,10 +363,7 @@ def report_markdown(
         "+ torque-limit and divergence penalties, by default)",
     ]
     if progress is not None and progress.ran:
-        out.append(
-            f"- this session ran {progress.ran} runs in {progress.wall_s:.1f} s "
-            f"({progress.throughput:.0f} robot-s/s)"
-        )
+        out.append(f"- this session {progress.summary()}")
     if best >= 0:
         out.append(
             f"- least cost: point {best}, "
