@@ -21,6 +21,7 @@ from .._compiling import first_call, is_first_call
 from ..budget import check_memory, run_bytes
 from ..errors import ScenarioError
 from ..scenarios import PlantKind, Scenario
+from ..trajectories import name_of
 from . import _compiled as C
 from ._drive_loop import drive_summary
 from ._generic import LoopStopped, run_generic
@@ -126,7 +127,7 @@ def simulate(scenario: Scenario) -> SimulationResult:
     compile_start = time.perf_counter()
     if is_first_call(kernel):  # compile (or load) on a short copy: kept out of the loop time
         with first_call(kernel):
-            short = dataclasses.replace(scenario, duration=2 * timing.control_period)
+            short = _short_copy(scenario)
             run_spec(short, build_spec(short, half_step_reference(short)))
     compile_time = time.perf_counter() - compile_start
     loop_start = time.perf_counter()
@@ -135,6 +136,7 @@ def simulate(scenario: Scenario) -> SimulationResult:
     info: dict[str, Any] = {
         "scenario": scenario.name,
         "controller": controller_label(scenario),
+        "trajectory": _trajectory_name(scenario),
         "plant": scenario.plant.value,
         "controller_model": scenario.controller_model.value,
         "mode": scenario.mode.value,
@@ -172,3 +174,22 @@ def _drive_series(spec: LoopSpec, out: Outputs, info: dict[str, Any]) -> dict[st
         return {}
     info["drive"] = drive_summary(spec.drive, out.stats, out.i, spec.substeps)
     return {"current": out.i, "voltage": out.u, "motor_angle": out.qm}
+
+
+def _trajectory_name(scenario: Scenario) -> str:
+    """The trajectory's name (``trajectories.NAMES``), its class's for one of your own."""
+    try:
+        return name_of(scenario.trajectory)
+    except ValueError:
+        return type(scenario.trajectory).__name__
+
+
+def _short_copy(scenario: Scenario) -> Scenario:
+    """``scenario`` shortened to two control periods or steps (the scenario itself where
+    its time grid allows no such copy, e.g. a MuJoCo step that does not divide ``dt``)."""
+    try:
+        return dataclasses.replace(
+            scenario, duration=2 * max(scenario.timing.control_period, scenario.dt)
+        )
+    except ScenarioError:
+        return scenario
