@@ -56,7 +56,7 @@ def test_safe_slug(name, slug):
 def test_a_hostile_scenario_name_stays_under_runs(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     sc = dataclasses.replace(dr.load_scenario("thesis-circle"), name="x/../../../ESCAPED")
-    out = default_out(sc, "../../tag")
+    out = default_out(sc.name, "../../tag")
     assert out.parent == Path("runs") and "/" not in out.name and ".." not in out.name
     assert out.resolve().is_relative_to((tmp_path / "runs").resolve())
 

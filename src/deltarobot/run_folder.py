@@ -33,7 +33,7 @@ import dataclasses
 import json
 import math
 import warnings
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -75,6 +75,41 @@ DRIVE_SERIES: tuple[tuple[str, tuple[str, str, str]], ...] = (
     ("motor_angle", ("qm1", "qm2", "qm3")),
 )
 _DRIVE = tuple(c for _, cols in DRIVE_SERIES for c in cols)
+#: the SI unit of each series of :data:`SERIES` and :data:`DRIVE_SERIES` (``s``: see
+#: :func:`sliding_unit`)
+UNITS: dict[str, str] = {
+    "t": "s",
+    "q": "rad",
+    "q_ref": "rad",
+    "dq": "rad/s",
+    "dq_ref": "rad/s",
+    "tau": "N m",
+    "p": "m",
+    "p_ref": "m",
+    "current": "A",
+    "voltage": "V",
+    "motor_angle": "rad",
+}
+
+
+def sliding_unit(controller: str) -> str:
+    """The unit of the sliding variable ``s`` of a run of ``controller`` (its name as a
+    run reports it): rad/s for the CSMC surface, rad for the terminal surfaces and the
+    baselines' tracking error, ``""`` for a controller written in Python (unknown)."""
+    if controller.startswith("csmc"):
+        return "rad/s"
+    known = ("rnftsmc", "anftsmc", "pd", "computed-torque")
+    return "rad" if controller.startswith(known) else ""
+
+
+def column_units(columns: Iterable[str], controller: str) -> dict[str, str]:
+    """The unit of each column of a ``timeseries.csv`` of a run of ``controller``;
+    ``""`` for the controller's states (their units depend on the law)."""
+    units = {"t": UNITS["t"]}
+    for name, keys in (*SERIES, *DRIVE_SERIES):
+        unit = sliding_unit(controller) if name == "s" else UNITS[name]
+        units.update(dict.fromkeys(keys, unit))
+    return {c: units.get(c, "") for c in columns}
 
 
 # --- encoding ---------------------------------------------------------------------------

@@ -110,11 +110,11 @@ def safe_slug(text: str, limit: int = SLUG_LENGTH) -> str:
     return slug or "unnamed"
 
 
-def default_out(scenario: Scenario, tag: str) -> Path:
-    """A fresh run folder under ``runs/``: ``runs/<stamp>-<name>-<tag>``, the scenario's
-    name and the tag reduced to :func:`safe_slug`, so the folder stays under ``runs/``."""
+def default_out(name: str, tag: str) -> Path:
+    """A fresh run folder under ``runs/``: ``runs/<stamp>-<name>-<tag>``, ``name`` (the
+    scenario's) and the tag reduced to :func:`safe_slug`, so the folder stays under ``runs/``."""
     stamp = time.strftime("%Y%m%d-%H%M%S")
-    base = Path("runs") / f"{stamp}-{safe_slug(scenario.name)}-{safe_slug(tag)}"
+    base = Path("runs") / f"{stamp}-{safe_slug(name)}-{safe_slug(tag)}"
     path, n = base, 1
     while path.exists():
         n += 1

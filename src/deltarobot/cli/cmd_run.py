@@ -8,11 +8,20 @@ from typing import Any
 
 from .. import control
 from ..errors import ScenarioError
-from ..report.tables import metrics_rows, metrics_text, precision_claims, text_table
+from ..report.tables import (
+    claims_not_applicable,
+    metrics_rows,
+    metrics_text,
+    precision_claims,
+    text_table,
+)
 from ..scenarios import Scenario, builtin_names, load_scenario
 from ..sim import simulate
 from ._args import add_command
 from ._scenario import add_scenario_options, default_out, scenario_from_args
+
+#: the controllers ``compare`` runs unless told otherwise
+DEFAULT_CONTROLLERS = "anftsmc,csmc,csmc-thesis"
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -26,7 +35,7 @@ def _run(args: argparse.Namespace) -> int:
     from ..report.run_report import save_run
 
     sc = scenario_from_args(args, controller=args.controller)
-    out = Path(args.out) if args.out else default_out(sc, sc.controller_name)
+    out = Path(args.out) if args.out else default_out(sc.name, sc.controller_name)
     created = outputs.prepare_folder(out, overwrite=args.overwrite)  # before simulating
     timing = sc.timing
     control_text = (
@@ -50,7 +59,10 @@ def _run(args: argparse.Namespace) -> int:
         except OSError as exc:
             raise outputs.write_failed(exc, out) from None
     print(metrics_text({sc.controller_name: result.metrics}))
-    for claim in precision_claims(result.metrics):
+    why = claims_not_applicable(result.info)
+    if why:
+        print(f"  thesis claims: not checked ({why})")
+    for claim in [] if why else precision_claims(result.metrics):
         mark = "holds" if claim.holds else "does not hold"
         print(f"  thesis claim: {claim.claim:38s} {mark:14s} {claim.measured}")
     for line in drive_lines(result.metrics, sc):
@@ -70,21 +82,24 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _compare(args: argparse.Namespace) -> int:
-    """run several controllers on one scenario and overlay them
+    """run several controllers on one scenario, or load saved runs (--runs), and overlay them
 
-    One table and overlay figures (thesis Figs. 5.24-5.27).
+    One table and overlay figures (thesis Figs. 5.24-5.27). With --runs, the run folders
+    (of deltarobot run or compare) are compared as saved, without simulating again.
     """
     from ..report import outputs
 
+    if args.runs:
+        return _compare_runs(args)
     base = scenario_from_args(args)
-    names = [n.strip() for n in args.controllers.split(",") if n.strip()]
+    names = [n.strip() for n in (args.controllers or DEFAULT_CONTROLLERS).split(",") if n.strip()]
     unknown = [n for n in names if n not in control.NAMES]
     if unknown or not names:
         raise ScenarioError(
             f"--controllers: unknown {unknown or 'empty list'}; "
             f"choose from {', '.join(control.NAMES)}"
         )
-    out = Path(args.out) if args.out else default_out(base, "compare")
+    out = Path(args.out) if args.out else default_out(base.name, "compare")
     # before simulating; --overwrite clears an earlier comparison's per-controller folders
     created = outputs.prepare_folder(out, overwrite=args.overwrite, subfolders=control.NAMES)
     with outputs.sigterm_as_exit():
@@ -96,36 +111,80 @@ def _compare(args: argparse.Namespace) -> int:
             outputs.remove_if_empty(created, out)
             raise
         try:
-            _write_comparison(base, results, out)
+            for name, res in results.items():
+                res.save(out / name)
+            _write_comparison(f"scenario `{base.name}`", results, out)
         except OSError as exc:
             raise outputs.write_failed(exc, out, names) from None
     print(f"figures and tables in {out}/")
     return 0
 
 
-def _write_comparison(base: Scenario, results: dict[str, Any], out: Path) -> None:
+def _compare_runs(args: argparse.Namespace) -> int:
+    """``compare --runs DIR ...``: the saved runs, loaded (``dr.load_run``), compared."""
+    from ..report import outputs
+    from ..sim.result import load_run
+
+    given = [
+        opt
+        for opt, value in (
+            ("SCENARIO", args.scenario != "thesis-circle"),
+            ("--controllers", args.controllers is not None),
+            ("--trajectory", args.trajectory),
+            ("--plant", args.plant),
+            ("--duration", args.duration),
+            ("--set", args.overrides),
+        )
+        if value
+    ]
+    if given:
+        raise ScenarioError(
+            f"--runs compares saved runs as they are; it takes no {', '.join(given)} "
+            "(drop them, or compare a scenario's controllers without --runs)"
+        )
+    folders = [Path(d) for d in args.runs]
+    labels = [d.name for d in folders]
+    if len(set(labels)) < len(labels):
+        labels = [str(d) for d in folders]
+    if len(set(labels)) < len(labels):
+        raise ScenarioError(f"--runs: a run folder is given twice: {', '.join(args.runs)}")
+    results = {label: load_run(d) for label, d in zip(labels, folders, strict=True)}
+    out = Path(args.out) if args.out else default_out("runs", "compare")
+    outputs.prepare_folder(out, overwrite=args.overwrite)
+    with outputs.sigterm_as_exit():
+        try:
+            _write_comparison("saved runs " + ", ".join(f"`{d}`" for d in folders), results, out)
+        except OSError as exc:
+            raise outputs.write_failed(exc, out) from None
+    print(f"figures and tables in {out}/")
+    return 0
+
+
+def _write_comparison(title: str, results: dict[str, Any], out: Path) -> None:
+    """Print the table and the verdicts; write ``compare.md`` and the overlay figures."""
     from ..report.figures import compare_figures
     from ..report.tables import markdown_table
     from ..run_folder import write_text
 
-    for name, res in results.items():
-        res.save(out / name)
     compare_figures(list(results.values()), list(results), out)
     header, rows = metrics_rows({k: r.metrics for k, r in results.items()})
     print(text_table(header, rows))
     verdicts = []
     for name, res in results.items():
-        claims = precision_claims(res.metrics)
-        held = [c.claim for c in claims if c.holds]
-        missed = [c.claim for c in claims if not c.holds]
-        line = f"{name}: thesis claims hold: {', '.join(held) or 'none'}"
-        if missed:
-            line += f"; do not hold: {', '.join(missed)}"
+        if why := claims_not_applicable(res.info):
+            line = f"{name}: thesis claims not checked ({why})"
+        else:
+            claims = precision_claims(res.metrics)
+            held = [c.claim for c in claims if c.holds]
+            missed = [c.claim for c in claims if not c.holds]
+            line = f"{name}: thesis claims hold: {', '.join(held) or 'none'}"
+            if missed:
+                line += f"; do not hold: {', '.join(missed)}"
         verdicts.append(line)
         print("  " + line)
     write_text(
         out / "compare.md",
-        f"# Comparison on `{base.name}`\n\n"
+        f"# Comparison of {title}\n\n"
         + markdown_table(header, rows)
         + "\n\n"
         + "\n".join(f"- {v}" for v in verdicts)
@@ -166,8 +225,13 @@ def register(sub: Any) -> None:
     add_scenario_options(p)
     p.add_argument(
         "--controllers",
-        default="anftsmc,csmc,csmc-thesis",
-        help="comma-separated controller names (default: anftsmc,csmc,csmc-thesis)",
+        help=f"comma-separated controller names (default: {DEFAULT_CONTROLLERS})",
+    )
+    p.add_argument(
+        "--runs",
+        nargs="+",
+        metavar="DIR",
+        help="compare these saved run folders (of run or compare) instead of simulating",
     )
     p.add_argument("--out", metavar="DIR", help="output folder")
     _overwrite_option(p)

@@ -62,7 +62,7 @@ def _out(args: argparse.Namespace, sc: Scenario, tag: str) -> Path:
         return Path(args.out)
     if getattr(args, "resume", False):
         raise SystemExit(f"deltarobot {tag}: --resume needs --out DIR (the study to complete)")
-    return default_out(sc, tag)
+    return default_out(sc.name, tag)
 
 
 def _run_with_backend(args: argparse.Namespace, folder: Path, fn: Any, **kwargs: Any) -> Any:

@@ -12,13 +12,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
 import numpy as np
-from numpy.typing import NDArray
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 from matplotlib.figure import Figure
+from numpy.typing import NDArray
 
 from ..drive.model import Drive
 from ..sim.result import SimulationResult
@@ -73,7 +69,8 @@ def currents_figure(result: SimulationResult, drive: Drive) -> Figure:
     current, voltage, _ = _drive_series(result, drive)
     t = result.t
     rms, _ = rms_current(result)
-    fig, axes = plt.subplots(2, 3, figsize=(13, 6.5), sharex=True, squeeze=False)
+    fig = Figure(figsize=(13, 6.5))
+    axes = fig.subplots(2, 3, sharex=True, squeeze=False)
     for j in range(3):
         ax_i, ax_u = axes[0, j], axes[1, j]
         ax_i.plot(t, current[:, j], color="tab:blue", lw=0.6, label="current i")
@@ -145,9 +142,8 @@ def backlash_figure(
     t, q = result.t, result.q
     half = 0.5 * drive.backlash * MRAD
     deflection = (motor - q) * MRAD
-    fig, axes = plt.subplots(
-        3, 2, figsize=(12, 7.5), squeeze=False, gridspec_kw={"width_ratios": [3, 1]}
-    )
+    fig = Figure(figsize=(12, 7.5))
+    axes = fig.subplots(3, 2, squeeze=False, gridspec_kw={"width_ratios": [3, 1]})
     for j in range(3):
         ax_t, ax_z = axes[j, 0], axes[j, 1]
         ax_t.axhspan(

@@ -1,102 +1,205 @@
 """Figures of simulation runs, mirroring the thesis's Figs. 5.15-5.27.
 
-Each function takes :class:`~deltarobot.sim.SimulationResult` objects and writes one
-PNG; :func:`run_figures` writes the whole set for one run and :func:`compare_figures`
-the overlays of several controllers. Angles are shown in rad, lengths in mm,
-torques in N m.
+Each plot function takes one run or a sequence of runs (a
+:class:`~deltarobot.sim.SimulationResult`, e.g. from ``dr.simulate`` or ``dr.load_run``),
+draws it and returns the matplotlib :class:`~matplotlib.figure.Figure`, so that a notebook
+can restyle or combine it; ``ax`` draws into axes of your own instead (one
+:class:`~matplotlib.axes.Axes` takes the three joints together, a sequence of three takes
+one joint each). :data:`PLOTS` names them (``result.plot(kind)``); :func:`run_figures`
+writes the set of one run as PNGs, :func:`compare_figures` the overlays of several.
+Units are those of the tables (docs/metrics.md): angles in rad, joint errors in mrad,
+lengths and path errors in mm, torques in N m.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any, Protocol, cast
 
-import matplotlib
 import numpy as np
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from numpy.typing import NDArray
 
-from ..run_folder import save_figure
-from ..sim.result import SimulationResult
+from ..run_folder import save_figure, sliding_unit
 
 MM = 1e3
+MRAD = 1e3
 JOINTS = ("joint 1", "joint 2", "joint 3")
+FloatArray = NDArray[np.float64]
+#: the smallest z window of a path figure [mm], so that a flat path looks flat
+Z_WINDOW_MM = 40.0
 
 
-def _save(fig: Figure, path: Path) -> Path:
-    fig.tight_layout()
-    save_figure(fig, path, dpi=110)
-    plt.close(fig)
-    return path
+class Run(Protocol):
+    """What a figure reads of a run (a :class:`~deltarobot.sim.SimulationResult`): the
+    (N,) time [s], the (N, 3) series, the (N, n) states and their names, the info."""
+
+    @property
+    def t(self) -> FloatArray: ...
+    @property
+    def q(self) -> FloatArray: ...
+    @property
+    def q_ref(self) -> FloatArray: ...
+    @property
+    def tau(self) -> FloatArray: ...
+    @property
+    def s(self) -> FloatArray: ...
+    @property
+    def p(self) -> FloatArray: ...
+    @property
+    def p_ref(self) -> FloatArray: ...
+    @property
+    def z(self) -> FloatArray: ...
+    @property
+    def e(self) -> FloatArray: ...
+    @property
+    def state_names(self) -> tuple[str, ...]: ...
+    @property
+    def info(self) -> dict[str, Any]: ...
+
+
+Runs = Run | Sequence[Run]
+AxesArg = Axes | Sequence[Axes] | None
+
+
+def _runs(results: Runs, labels: Sequence[str] | None) -> tuple[list[Run], list[str]]:
+    runs = [cast(Run, results)] if hasattr(results, "t") else list(cast(Sequence[Run], results))
+    if not runs:
+        raise ValueError("no runs to plot: give a SimulationResult or a non-empty sequence")
+    names = [str(r.info.get("controller", f"run {k + 1}")) for k, r in enumerate(runs)]
+    if labels is not None and len(labels) != len(runs):
+        raise ValueError(f"{len(labels)} labels for {len(runs)} runs: give one label per run")
+    return runs, list(names if labels is None else labels)
+
+
+def _axes(ax: AxesArg, n: int, figsize: tuple[float, float]) -> tuple[Figure, list[Axes]]:
+    """The figure and ``n`` axes to draw into: new ones stacked (shared time), ``ax``
+    repeated ``n`` times, or the ``n`` axes of the sequence ``ax``."""
+    if ax is None:
+        fig = Figure(figsize=figsize, layout="tight")
+        axes = list(fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0])
+        return fig, axes
+    if isinstance(ax, Axes):
+        return cast(Figure, ax.get_figure(root=True)), [ax] * n
+    axes = list(ax)
+    if len(axes) != n:
+        raise ValueError(f"ax: give one Axes or a sequence of {n}, got {len(axes)}")
+    return cast(Figure, axes[0].get_figure(root=True)), axes
 
 
 def _per_joint(
-    results: Sequence[SimulationResult],
-    labels: Sequence[str],
-    series: str,
+    results: Runs,
+    labels: Sequence[str] | None,
+    ax: AxesArg,
+    series: Callable[[Run], FloatArray],
     ylabel: str,
     title: str,
-    path: Path,
-    reference: str | None = None,
-) -> Path:
-    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
-    for j, ax in enumerate(axes):
+    reference: Callable[[Run], FloatArray] | None = None,
+    log: bool = False,
+    panels: Sequence[str] = JOINTS,
+) -> Figure:
+    runs, names = _runs(results, labels)
+    fig, axes = _axes(ax, 3, (8, 7))
+    shared = len(set(map(id, axes))) == 1
+    for j, a in enumerate(axes):
+        suffix = f", {panels[j]}" if shared else ""
         if reference is not None:
-            ref = getattr(results[0], reference)
-            ax.plot(results[0].t, ref[:, j], "k--", lw=1.2, label="reference")
-        for res, label in zip(results, labels, strict=True):
-            ax.plot(res.t, getattr(res, series)[:, j], lw=1.0, label=label)
-        ax.set_ylabel(f"{JOINTS[j]}\n{ylabel}")
-        ax.grid(alpha=0.3)
+            a.plot(runs[0].t, reference(runs[0])[:, j], "k--", lw=1.2, label=f"reference{suffix}")
+        for res, name in zip(runs, names, strict=True):
+            y = series(res)[:, j]
+            a.plot(res.t, np.abs(y) if log else y, lw=1.0, label=f"{name}{suffix}")
+        if log:  # |e| dips to 0 at each crossing: keep the axis to 1 % of the smallest RMS
+            rms = [float(np.sqrt(np.mean(series(r)[:, j] ** 2))) for r in runs]
+            a.set_yscale("log")
+            if min(rms) > 0:
+                a.set_ylim(bottom=0.01 * min(rms))
+        a.set_ylabel(ylabel if shared else f"{panels[j]}\n{ylabel}")
+        a.grid(alpha=0.3)
     axes[0].set_title(title)
     axes[0].legend(loc="upper right", fontsize=8)
     axes[-1].set_xlabel("time [s]")
-    return _save(fig, path)
+    return fig
 
 
-def joint_tracking(results: Sequence[SimulationResult], labels: Sequence[str], path: Path) -> Path:
-    """Joint angles and their reference (thesis Figs. 5.15, 5.19, 5.25)."""
-    return _per_joint(results, labels, "q", "θ [rad]", "Joint tracking", path, reference="q_ref")
+def joint_tracking(
+    results: Runs, labels: Sequence[str] | None = None, *, ax: AxesArg = None
+) -> Figure:
+    """Joint angles [rad] and their reference (thesis Figs. 5.15, 5.19, 5.25)."""
+    return _per_joint(
+        results, labels, ax, lambda r: r.q, "θ [rad]", "Joint tracking", reference=lambda r: r.q_ref
+    )
 
 
-def joint_errors(results: Sequence[SimulationResult], labels: Sequence[str], path: Path) -> Path:
-    """Joint tracking errors (Figs. 5.23, 5.26)."""
-    return _per_joint(results, labels, "e", "e [rad]", "Joint errors q - q_ref", path)
+def joint_errors(
+    results: Runs, labels: Sequence[str] | None = None, *, ax: AxesArg = None, log: bool = False
+) -> Figure:
+    """Joint tracking errors q − q_ref [mrad] (Figs. 5.23, 5.26); ``log``: |e| on a log
+    scale, so that runs orders of magnitude apart stay readable."""
+    ylabel = "|e| [mrad]" if log else "e [mrad]"
+    return _per_joint(
+        results, labels, ax, lambda r: r.e * MRAD, ylabel, "Joint errors q − q_ref", log=log
+    )
 
 
-def torques(results: Sequence[SimulationResult], labels: Sequence[str], path: Path) -> Path:
-    """Control torques (Figs. 5.16, 5.18, 5.27)."""
-    return _per_joint(results, labels, "tau", "τ [N m]", "Control torques", path)
+def torques(results: Runs, labels: Sequence[str] | None = None, *, ax: AxesArg = None) -> Figure:
+    """Applied joint torques [N m] (Figs. 5.16, 5.18, 5.27)."""
+    return _per_joint(results, labels, ax, lambda r: r.tau, "τ [N m]", "Control torques")
 
 
 def sliding_variables(
-    results: Sequence[SimulationResult], labels: Sequence[str], path: Path
-) -> Path:
-    """Sliding variables (Fig. 5.22)."""
-    return _per_joint(results, labels, "s", "s", "Sliding variables", path)
+    results: Runs, labels: Sequence[str] | None = None, *, ax: AxesArg = None
+) -> Figure:
+    """Sliding variables σ (Fig. 5.22): rad/s for CSMC, rad for the terminal surfaces,
+    the tracking error [rad] for the baselines."""
+    runs, names = _runs(results, labels)
+    units = {sliding_unit(str(r.info.get("controller", ""))) for r in runs}
+    unit = f" [{units.pop()}]" if len(units) == 1 and "" not in units else ""
+    return _per_joint(
+        runs, names, ax, lambda r: r.s, f"sliding variable σ{unit}", "Sliding variables"
+    )
 
 
-def paths(results: Sequence[SimulationResult], labels: Sequence[str], path: Path) -> Path:
-    """3-D and XY paths of the platform against the reference (Figs. 5.17, 5.20, 5.24)."""
-    fig = plt.figure(figsize=(11, 5))
+def xyz_errors(
+    results: Runs, labels: Sequence[str] | None = None, *, ax: AxesArg = None, log: bool = False
+) -> Figure:
+    """Platform position errors p − p_ref per axis [mm] (Fig. 5.21); ``log`` as in
+    :func:`joint_errors`."""
+    return _per_joint(
+        results,
+        labels,
+        ax,
+        lambda r: (r.p - r.p_ref) * MM,
+        "|error| [mm]" if log else "error [mm]",
+        "Platform errors p − p_ref",
+        log=log,
+        panels=("x", "y", "z"),
+    )
+
+
+def paths(results: Runs, labels: Sequence[str] | None = None) -> Figure:
+    """3-D and XY paths of the platform [mm] against the reference (Figs. 5.17, 5.20,
+    5.24). The 3-D axes are equal (a cube around the path, at least
+    :data:`Z_WINDOW_MM` a side), so that micrometre errors look as small as they are."""
+    runs, names = _runs(results, labels)
+    fig = Figure(figsize=(11, 5), layout="tight")
     ax3 = fig.add_subplot(1, 2, 1, projection="3d")
     axy = fig.add_subplot(1, 2, 2)
-    ref = results[0].p_ref * MM
+    ref = runs[0].p_ref * MM
     ax3.plot(ref[:, 0], ref[:, 1], ref[:, 2], "k--", lw=1.2, label="reference")
     axy.plot(ref[:, 0], ref[:, 1], "k--", lw=1.2, label="reference")
-    for res, label in zip(results, labels, strict=True):
+    for res, name in zip(runs, names, strict=True):
         p = res.p * MM
-        ax3.plot(p[:, 0], p[:, 1], p[:, 2], lw=1.0, label=label)
-        axy.plot(p[:, 0], p[:, 1], lw=1.0, label=label)
-    # z errors are sub-millimetre: keep at least a 40 mm z window so a flat path looks flat
-    z_all = np.concatenate([ref[:, 2], *[r.p[:, 2] * MM for r in results]])
-    z_mid, z_half = 0.5 * (z_all.max() + z_all.min()), max(20.0, 0.55 * np.ptp(z_all))
-    ax3.set_zlim(z_mid - z_half, z_mid + z_half)
-    ax3.set_xlabel("x [mm]")
-    ax3.set_ylabel("y [mm]")
-    ax3.set_zlabel("z [mm]")
+        ax3.plot(p[:, 0], p[:, 1], p[:, 2], lw=1.0, label=name)
+        axy.plot(p[:, 0], p[:, 1], lw=1.0, label=name)
+    pts = np.concatenate([ref, *[r.p * MM for r in runs]])
+    mid = 0.5 * (pts.max(axis=0) + pts.min(axis=0))
+    half = max(0.5 * Z_WINDOW_MM, 0.55 * float(np.ptp(pts, axis=0).max()))
+    for axis, centre in zip("xyz", mid, strict=True):
+        getattr(ax3, f"set_{axis}lim")(centre - half, centre + half)
+        getattr(ax3, f"set_{axis}label")(f"{axis} [mm]")
+    ax3.set_box_aspect((1, 1, 1))
     ax3.set_title("Platform path")
     axy.set_xlabel("x [mm]")
     axy.set_ylabel("y [mm]")
@@ -104,61 +207,74 @@ def paths(results: Sequence[SimulationResult], labels: Sequence[str], path: Path
     axy.grid(alpha=0.3)
     axy.set_title("XY path")
     axy.legend(fontsize=8)
-    return _save(fig, path)
+    return fig
 
 
-def xyz_errors(results: Sequence[SimulationResult], labels: Sequence[str], path: Path) -> Path:
-    """End-effector errors per axis (Fig. 5.21)."""
-    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
-    for j, ax in enumerate(axes):
-        for res, label in zip(results, labels, strict=True):
-            ax.plot(res.t, (res.p[:, j] - res.p_ref[:, j]) * MM, lw=1.0, label=label)
-        ax.set_ylabel(f"{'xyz'[j]} error [mm]")
-        ax.grid(alpha=0.3)
-    axes[0].set_title("End-effector errors p - p_ref")
-    axes[0].legend(loc="upper right", fontsize=8)
-    axes[-1].set_xlabel("time [s]")
-    return _save(fig, path)
+def adaptive_estimates(result: Run, *, ax: Axes | None = None) -> Figure:
+    """The controller's internal states (ANFTSMC's b̂) against time.
 
-
-def adaptive_estimates(result: SimulationResult, path: Path) -> Path | None:
-    """Internal states of the controller (ANFTSMC's b̂), if it has any."""
+    Raises
+    ------
+    ValueError
+        The controller has no internal states.
+    """
     if result.z.shape[1] == 0:
-        return None
-    fig, ax = plt.subplots(figsize=(8, 4))
+        raise ValueError(f"controller {result.info.get('controller')!r} has no internal states")
+    fig, axes = _axes(ax, 1, (8, 4))
+    a = axes[0]
     for j, name in enumerate(result.state_names):
-        ax.plot(result.t, result.z[:, j], lw=1.0, label=name)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("estimate")
-    ax.set_title("Adaptive estimates")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, ncol=3)
-    return _save(fig, path)
+        a.plot(result.t, result.z[:, j], lw=1.0, label=name)
+    a.set_xlabel("time [s]")
+    a.set_ylabel("estimate")
+    a.set_title("Adaptive estimates")
+    a.grid(alpha=0.3)
+    a.legend(fontsize=7, ncol=3)
+    return fig
 
 
-def run_figures(result: SimulationResult, directory: Path) -> list[Path]:
-    """Every figure of one run, written into ``directory``; returns the paths."""
-    label = [str(result.info.get("controller", "run"))]
-    out = [
-        joint_tracking([result], label, directory / "joint_tracking.png"),
-        joint_errors([result], label, directory / "joint_errors.png"),
-        torques([result], label, directory / "torques.png"),
-        paths([result], label, directory / "paths.png"),
-        xyz_errors([result], label, directory / "xyz_errors.png"),
-        sliding_variables([result], label, directory / "sliding_variables.png"),
-    ]
-    extra = adaptive_estimates(result, directory / "adaptive_estimates.png")
-    return out + ([extra] if extra else [])
+#: the plots of one run by name (``result.plot(kind)``)
+PLOTS: dict[str, Callable[..., Figure]] = {
+    "joint_tracking": joint_tracking,
+    "joint_errors": joint_errors,
+    "torques": torques,
+    "paths": paths,
+    "xyz_errors": xyz_errors,
+    "sliding_variables": sliding_variables,
+    "adaptive_estimates": adaptive_estimates,
+}
 
 
-def compare_figures(
-    results: Sequence[SimulationResult], labels: Sequence[str], directory: Path
-) -> list[Path]:
-    """Overlay figures of several runs of the same scenario (Figs. 5.24-5.27)."""
-    return [
-        joint_tracking(results, labels, directory / "compare_joint_tracking.png"),
-        joint_errors(results, labels, directory / "compare_joint_errors.png"),
-        torques(results, labels, directory / "compare_torques.png"),
-        paths(results, labels, directory / "compare_paths.png"),
-        xyz_errors(results, labels, directory / "compare_xyz_errors.png"),
-    ]
+def plot(result: Run, kind: str = "joint_errors", **options: Any) -> Figure:
+    """The figure ``kind`` (one of :data:`PLOTS`) of ``result``; ``options`` go to it
+    (``ax=``, ``log=``)."""
+    try:
+        fn = PLOTS[kind]
+    except KeyError:
+        raise ValueError(f"unknown plot {kind!r}; choose from {', '.join(PLOTS)}") from None
+    return fn(result, **options)
+
+
+def _save(fig: Figure, path: Path) -> Path:
+    save_figure(fig, path, dpi=110)
+    return path
+
+
+def run_figures(result: Run, directory: Path) -> list[Path]:
+    """Every figure of one run, written into ``directory`` as ``<kind>.png``; returns the
+    paths (no ``adaptive_estimates.png`` for a controller without states)."""
+    kinds = [k for k in PLOTS if k != "adaptive_estimates" or result.z.shape[1]]
+    return [_save(PLOTS[k](result), Path(directory) / f"{k}.png") for k in kinds]
+
+
+def compare_figures(results: Sequence[Run], labels: Sequence[str], directory: Path) -> list[Path]:
+    """Overlay figures of several runs (Figs. 5.24-5.27) as ``compare_<kind>.png``; the
+    errors on a log scale, so that every run stays readable beside a far worse one."""
+    directory = Path(directory)
+    figs = {
+        "joint_tracking": joint_tracking(results, labels),
+        "joint_errors": joint_errors(results, labels, log=True),
+        "torques": torques(results, labels),
+        "paths": paths(results, labels),
+        "xyz_errors": xyz_errors(results, labels, log=True),
+    }
+    return [_save(fig, directory / f"compare_{k}.png") for k, fig in figs.items()]

@@ -9,6 +9,7 @@ from ..scenarios import Scenario
 from ..sim.result import SimulationResult
 from . import drive_figures, figures
 from .tables import (
+    claims_not_applicable,
     claims_table,
     drive_section,
     markdown_table,
@@ -50,7 +51,11 @@ def save_run(result: SimulationResult, scenario: Scenario, directory: str | Path
         "",
         "## The thesis's precision claims",
         "",
-        claims_table(precision_claims(result.metrics)),
+        (
+            f"Not checked: {why}."
+            if (why := claims_not_applicable(result.info))
+            else claims_table(precision_claims(result.metrics))
+        ),
         "",
         *drive_section(result.metrics, scenario.drive),
         "## Figures",

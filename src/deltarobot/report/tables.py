@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 from ..drive.model import Drive
 from ..metrics import Metrics
@@ -81,6 +82,30 @@ class Claim:
     claim: str
     measured: str
     holds: bool
+
+
+#: the trajectories and controller families of the thesis's experiments: its claims are
+#: about these, and verdicts are given for them only
+THESIS_TRAJECTORIES = ("circle", "figure8")
+THESIS_CONTROLLERS = ("csmc", "rnftsmc", "anftsmc")
+
+
+def claims_not_applicable(info: Mapping[str, Any]) -> str | None:
+    """Why the thesis's claims say nothing about a run with ``info`` (its trajectory is
+    not one of :data:`THESIS_TRAJECTORIES`, or its controller not of
+    :data:`THESIS_CONTROLLERS`), or None when they apply."""
+    trajectory = info.get("trajectory")
+    controller = str(info.get("controller", ""))
+    if trajectory not in THESIS_TRAJECTORIES:
+        return "the thesis's claims are about its circle and figure-8; this run tracks " + (
+            f"'{trajectory}'" if trajectory else "a trajectory its info does not name"
+        )
+    if not controller.startswith(THESIS_CONTROLLERS):
+        return (
+            "the thesis's claims are about its sliding-mode controllers (CSMC, RNFTSMC, "
+            f"ANFTSMC); this run uses '{controller}'"
+        )
+    return None
 
 
 def precision_claims(m: Metrics) -> list[Claim]:

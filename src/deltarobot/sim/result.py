@@ -5,14 +5,19 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from .. import metrics as _metrics
 from .. import run_folder
+from ..errors import MissingExtraError
 from ..robot import DeltaRobot
+
+if TYPE_CHECKING:
+    import pandas as pd
+    from matplotlib.figure import Figure
 
 FloatArray = NDArray[np.float64]
 
@@ -75,6 +80,40 @@ class SimulationResult:
             if (value := getattr(self, name)) is not None
         }
         return run_folder.timeseries_columns(self.t, series, self.z, self.state_names)
+
+    def to_dataframe(self) -> pd.DataFrame:
+        """The time series as a pandas DataFrame: indexed by ``t`` [s], the columns of
+        ``timeseries.csv`` (same names, same SI values), each column's unit in
+        ``df.attrs["units"]`` (e.g. ``{"q1": "rad", "tau1": "N m", ...}``; ``""`` for the
+        controller's states) and ``df.attrs["info"]`` the run's info.
+
+        Raises
+        ------
+        MissingExtraError
+            pandas is not installed (the ``notebook`` extra).
+        """
+        try:
+            import pandas as pd
+        except ImportError:
+            raise MissingExtraError(
+                "to_dataframe() needs pandas: pip install 'deltarobot[notebook]'"
+            ) from None
+        cols = self.columns()
+        t = cols.pop("t")
+        df = pd.DataFrame(cols, index=pd.Index(t, name="t"))
+        controller = str(self.info.get("controller", ""))
+        df.attrs["units"] = run_folder.column_units(["t", *cols], controller)
+        df.attrs["info"] = dict(self.info)
+        return df
+
+    def plot(self, kind: str = "joint_errors", **options: Any) -> Figure:
+        """The figure ``kind`` of this run (``deltarobot.report.figures.PLOTS``:
+        ``joint_tracking``, ``joint_errors``, ``torques``, ``paths``, ``xyz_errors``,
+        ``sliding_variables``, ``adaptive_estimates``) as a matplotlib Figure; ``options``
+        go to the plot function, e.g. ``ax=`` to draw into axes of your own."""
+        from ..report.figures import plot
+
+        return plot(self, kind, **options)
 
     def to_csv(self, path: str | Path) -> Path:
         """Write ``timeseries.csv`` (SI units: s, rad, rad/s, N m, m) and return its path.
