@@ -4,11 +4,13 @@ import dataclasses
 import re
 import shlex
 import tomllib
+import warnings
 from pathlib import Path
 
 import pytest
 
 from deltarobot.cli import main
+from deltarobot.errors import ResultWarning
 from deltarobot.scenarios import scenario_from_dict
 from deltarobot.sim import simulate
 
@@ -22,9 +24,12 @@ def blocks(path: Path, lang: str) -> list[str]:
 def test_scenario_reference_example_loads_and_runs():
     (block,) = blocks(ROOT / "docs" / "scenarios.md", "toml")
     sc = scenario_from_dict(tomllib.loads(block), "docs/scenarios.md")
-    assert sc.payload is not None and sc.sensor.counts_per_rev == 4096
-    res = simulate(dataclasses.replace(sc, duration=2.5))
-    assert max(res.metrics.rms_joint_error_rad) < 0.01
+    assert sc.payload is not None and sc.sensor.counts_per_rev == 2**20
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ResultWarning)  # never at the torque limit after 2 s
+        res = simulate(dataclasses.replace(sc, duration=3.0))
+    assert max(res.metrics.rms_joint_error_rad) < 5e-4  # it runs well: precise and smooth
+    assert res.metrics.chattering_Nm_per_s < 50
 
 
 DOCS_WITH_CODE = sorted(

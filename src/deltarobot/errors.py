@@ -38,3 +38,8 @@ class MissingExtraError(DeltaRobotError, ImportError):
 
 class ResourceError(DeltaRobotError, MemoryError):
     """A run or a study would need more memory than the budget (``deltarobot.budget``)."""
+
+
+class ResultWarning(UserWarning):
+    """A result that holds but needs a second look: a run at its torque limit after the
+    start, a tuned or swept best point on the edge of its search box."""

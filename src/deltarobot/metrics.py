@@ -92,6 +92,20 @@ def chattering_index(t: FloatArray, tau: FloatArray) -> float:
     return float(np.mean(np.sum(np.abs(np.diff(tau, axis=0)), axis=0)) / duration)
 
 
+def time_at_limit(
+    t: FloatArray, tau: FloatArray, limit: float, t_steady: float = T_STEADY
+) -> tuple[float, tuple[int, ...]]:
+    """The fraction of the samples at ``t >= t_steady`` where a joint torque of ``tau``
+    (N, 3) [N m] is at ``±limit``, and the joints (1-based) that reach it there; ``(0, ())``
+    without a limit or a steady window."""
+    steady = t >= t_steady - 1e-12
+    if not math.isfinite(limit) or not steady.any():
+        return 0.0, ()
+    at = np.abs(tau[steady]) >= limit * (1 - 1e-9)
+    joints = tuple(int(j) + 1 for j in np.flatnonzero(at.any(axis=0)))
+    return float(at.any(axis=1).mean()), joints
+
+
 def control_energy(t: FloatArray, tau: FloatArray, dq: FloatArray) -> float:
     """Mechanical work delivered by the motors, ``∫ Σ |τ_i θ̇_i| dt`` [J]."""
     power = np.sum(np.abs(tau * dq), axis=1)

@@ -12,10 +12,12 @@ import importlib
 import os
 import pkgutil
 import sys
+import warnings
 from collections.abc import Sequence
+from typing import TextIO
 
 from .. import __version__
-from ..errors import DeltaRobotError
+from ..errors import DeltaRobotError, ResultWarning
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -37,6 +39,22 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _show_warning(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: TextIO | None = None,
+    line: str | None = None,
+) -> None:
+    """A :class:`ResultWarning` as one line, ``deltarobot: warning: ...``; others as usual."""
+    if issubclass(category, ResultWarning):
+        print(f"deltarobot: warning: {message}", file=sys.stderr)
+    else:
+        text = warnings.formatwarning(message, category, filename, lineno, line)
+        (file or sys.stderr).write(text)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the console script; returns the process exit status."""
     parser = build_parser()
@@ -45,7 +63,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         argv = ["run", *argv]  # the main job is the default command
     args = parser.parse_args(argv)
     try:
-        return int(args.func(args) or 0)
+        with warnings.catch_warnings():
+            warnings.showwarning = _show_warning
+            return int(args.func(args) or 0)
     except DeltaRobotError as exc:
         print(f"deltarobot {args.command}: error: {exc}", file=sys.stderr)
         return 2

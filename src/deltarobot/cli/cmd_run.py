@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import warnings
 from pathlib import Path
 from typing import Any
 
 from .. import control
-from ..errors import ScenarioError
+from ..errors import ResultWarning, ScenarioError
 from ..report.tables import (
     claims_not_applicable,
     metrics_rows,
@@ -16,7 +17,7 @@ from ..report.tables import (
     text_table,
 )
 from ..scenarios import Scenario, builtin_names, load_scenario
-from ..sim import simulate
+from ..sim import SimulationResult, simulate
 from ._args import add_command
 from ._scenario import add_scenario_options, default_out, scenario_from_args
 
@@ -48,7 +49,7 @@ def _run(args: argparse.Namespace) -> int:
 
     with outputs.sigterm_as_exit():
         try:
-            result = simulate(sc)
+            result = _simulate(sc)
         except BaseException:
             outputs.remove_if_empty(created, out)
             raise
@@ -81,6 +82,14 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _simulate(scenario: Scenario) -> SimulationResult:
+    """``simulate(scenario)``, its :class:`ResultWarning` left to the caller, which prints
+    ``info["notes"]`` (they hold the same text)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ResultWarning)
+        return simulate(scenario)
+
+
 def _compare(args: argparse.Namespace) -> int:
     """run several controllers on one scenario, or load saved runs (--runs), and overlay them
 
@@ -106,7 +115,9 @@ def _compare(args: argparse.Namespace) -> int:
         results = {}
         try:
             for name in names:
-                results[name] = simulate(base.with_controller(name))
+                results[name] = _simulate(base.with_controller(name))
+                for text in results[name].info["notes"]:
+                    print(f"  note ({name}): {text}")
         except BaseException:
             outputs.remove_if_empty(created, out)
             raise

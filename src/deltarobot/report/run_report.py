@@ -42,6 +42,7 @@ def save_run(result: SimulationResult, scenario: Scenario, directory: str | Path
         f"{scenario.duration:g} s at dt = {scenario.dt:g} s; wall time "
         f"{result.info.get('wall_time_s', float('nan')):.2f} s.",
         "",
+        *[f"**Note:** {note}.\n" for note in result.info.get("notes", [])],
         "## Metrics",
         "",
         markdown_table(header, rows),

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
+import warnings
 from typing import Any
 
 import numpy as np
@@ -19,7 +20,8 @@ from numpy.typing import NDArray
 
 from .._compiling import first_call, is_first_call
 from ..budget import check_memory, run_bytes
-from ..errors import ScenarioError
+from ..errors import ResultWarning, ScenarioError
+from ..metrics import T_STEADY, time_at_limit
 from ..scenarios import PlantKind, Scenario
 from ..trajectories import name_of
 from . import _compiled as C
@@ -44,6 +46,7 @@ __all__ = [
     "half_step_reference",
     "loop_notes",
     "run_spec",
+    "saturation_note",
     "simulate",
 ]
 
@@ -59,6 +62,20 @@ def loop_notes(scenario: Scenario) -> list[str]:
             f" simulation.dt = {scenario.dt:g} s is used by the analytic plants only"
         )
     return notes
+
+
+def saturation_note(t: FloatArray, tau: FloatArray, limit: float) -> str | None:
+    """What to say about a run whose torque ``tau`` (N, 3) [N m] is at ``±limit`` after the
+    start (t >= 2 s, where the metrics are taken), or None when it never is."""
+    fraction, joints = time_at_limit(t, tau, limit)
+    if not joints:
+        return None
+    return (
+        f"the torque is at its ±{limit:g} N m limit for {100 * fraction:.2g} % of "
+        f"t ≥ {T_STEADY:g} s (joint{'s' * (len(joints) > 1)} {', '.join(map(str, joints))}): "
+        "the controller asks for "
+        "more than the actuators give, so the metrics are those of a saturated loop"
+    )
 
 
 def run_spec(scenario: Scenario, spec: LoopSpec) -> Outputs:
@@ -150,8 +167,12 @@ def simulate(scenario: Scenario) -> SimulationResult:
     }
     names = getattr(scenario.controller, "state_names", None)
     state_names = tuple(names) if names else tuple(f"z{i + 1}" for i in range(spec.nz))
+    t = reference.t[::2].copy()
+    if note := saturation_note(t, out.tau, scenario.effective_torque_limit):
+        info["notes"].append(note)
+        warnings.warn(note, ResultWarning, stacklevel=2)
     return SimulationResult(
-        t=reference.t[::2].copy(),
+        t=t,
         q=out.x[:, 0:3],
         dq=out.x[:, 3:6],
         q_ref=spec.q_ref[::2].copy(),

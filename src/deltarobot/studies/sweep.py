@@ -30,6 +30,7 @@ from ..scenarios import Scenario
 from . import store as _store
 from .backends import Backend
 from .batch import DEFAULT_CHUNK
+from .box import edge_warning, grid_edges
 from .cost import CostWeights, point_summary
 from .errors import StudyError, check_list, study_seed
 from .gains import base_controller, check_keys, scenario_with_gains
@@ -276,9 +277,11 @@ def run_sweep(
                 + sc.to_toml(),
             )
         figs = draw_figures(axes, points, folder / "figures") if figures else []
-        _store.atomic_write_text(
-            folder / "report.md", report_markdown(plan, axes, points, best, prog, figs)
-        )
+        report = report_markdown(plan, axes, points, best, prog, figs)
+        edges = grid_edges(axes, plan.point(best)) if best >= 0 else []
+        if edge := edge_warning("deltarobot sweep", edges, "--grid"):
+            report += f"\n**Warning:** {edge}.\n"
+        _store.atomic_write_text(folder / "report.md", report)
         return SweepResult(folder, rows, points, int(best), prog)
 
 

@@ -37,13 +37,14 @@ from ..scenarios import Scenario
 from . import store as _store
 from .backends import Backend, LocalBackend
 from .batch import DEFAULT_CHUNK
+from .box import edge_keys, edge_warning, parse_bounds
 from .cost import CostWeights
 from .errors import StudyError, check_list, study_seed
 from .gains import DEFAULT_KEYS, base_controller, check_keys, gain_value, scenario_with_gains
 from .lock import study_lock
 from .objective import Objective
 from .plans import GainPlan
-from .sampling import parse_number, parse_vary, spec_texts
+from .sampling import parse_vary, spec_texts
 
 METHODS = ("nelder-mead", "differential-evolution")
 
@@ -88,32 +89,6 @@ class TuneResult:
     evaluations: list[dict[str, Any]]
     scenario: Scenario
     wall_s: float
-
-
-def parse_bounds(items: Sequence[str]) -> dict[str, tuple[float, float]]:
-    """``KEY=A:B`` options (``0 < A < B``) as a dictionary.
-
-    Raises
-    ------
-    StudyError
-        Bad syntax, a repeated key, or bounds that are not ``0 < A < B``.
-    """
-    out: dict[str, tuple[float, float]] = {}
-    for item in items:
-        key, sep, spec = (s.strip() for s in item.partition("="))
-        parts = spec.split(":")
-        if not sep or len(parts) != 2:
-            raise StudyError(f"--bounds {item!r}: expected KEY=A:B with 0 < A < B")
-        a = parse_number(parts[0], f"--bounds {key} lower")
-        b = parse_number(parts[1], f"--bounds {key} upper")
-        if not 0 < a < b:
-            raise StudyError(
-                f"--bounds {key}={spec}: need 0 < A < B (the search is over log-gains)"
-            )
-        if key in out:
-            raise StudyError(f"--bounds: key {key!r} is given twice")
-        out[key] = (a, b)
-    return out
 
 
 def run_tune(
@@ -184,13 +159,12 @@ def run_tune(
     specs = parse_vary(vary)
     w = weights or CostWeights()
     folder = Path(out)
+    box = {k: [math.exp(a), math.exp(b)] for k, a, b in zip(tuned_keys, lo, hi, strict=True)}
     definition = {
         "scenario": base.to_dict(),
         "controller": name,
         "keys": list(tuned_keys),
-        "bounds": {
-            k: [math.exp(a), math.exp(b)] for k, a, b in zip(tuned_keys, lo, hi, strict=True)
-        },
+        "bounds": box,
         "samples": n_samples,
         "vary": spec_texts(specs),
         "seed": seed,
@@ -241,6 +215,7 @@ def run_tune(
             n_samples,
             figures,
             wall,
+            box,
         )
 
 
@@ -256,12 +231,15 @@ def _write_outputs(
     n_samples: int,
     figures: bool,
     wall: float,
+    box: Mapping[str, Sequence[float]],
 ) -> TuneResult:
-    """``tuned.toml``, ``gains.toml``, the figure and ``report.md``; the result."""
+    """``tuned.toml``, ``gains.toml``, the figure and ``report.md`` (with a warning when the
+    best gains lie on the edge of ``box``, the bounds); the result."""
     tuned_keys = tuple(start)
     best = min(evals, key=lambda e: (e["cost"], e["index"]))
     best_gains = {k: float(best[k]) for k in tuned_keys}
     tuned = scenario_with_gains(base, name, ctrl, best_gains)
+    edge = edge_warning("deltarobot tune", edge_keys(best_gains, box), "--bounds")
     header = (
         f"# tuned by `deltarobot tune` ({method}, {len(evals)} evaluations x {n_samples} "
         f"samples): cost {best['cost']:.6g}, start {start_cost:.6g}\n"
@@ -285,9 +263,9 @@ def _write_outputs(
     result = TuneResult(
         folder, tuned_keys, start, start_cost, best_gains, float(best["cost"]), evals, tuned, wall
     )
-    _store.atomic_write_text(
-        folder / "report.md", report_markdown(result, name, method, n_samples, figs)
-    )
+    report = report_markdown(result, name, method, n_samples, figs)
+    report += f"\n**Warning:** {edge}.\n" if edge else ""
+    _store.atomic_write_text(folder / "report.md", report)
     return result
 
 
