@@ -2,6 +2,7 @@
 
 import dataclasses
 import math
+import re
 
 import numpy as np
 import pytest
@@ -97,7 +98,9 @@ def test_summary_matches_the_results_file(reference):
     entry = next(e for e in reference.summary if e["metric"] == "rms_joint_error_rad")
     assert entry["p50"] == pytest.approx(np.median(col))
     assert entry["max"] == col.max() and entry["worst_index"] == int(np.argmax(col))
-    assert (reference.out / "report.md").read_text().count("| rms_joint_error_rad |") == 1
+    report = (reference.out / "report.md").read_text()
+    assert report.count("| rms_joint_error | mrad |") == 1  # the unit it is shown in, once
+    assert "_rad | mrad" not in report and "_m_x | mm" not in report
     # the worst runs, worst first
     assert reference.worst[0].name == f"run-{int(np.argmax(col))}.toml"
 
@@ -133,7 +136,7 @@ def test_cli_montecarlo(tmp_path, capsys):
             "--vary", "mass_scale=0.1", "--chunk", "2"]  # fmt: skip
     assert main(args) == 0
     text = capsys.readouterr().out
-    assert "rms_joint_error_rad" in text and "2 finished, 0 diverged" in text
+    assert re.search(r"\nrms_joint_error +mrad ", text) and "2 finished, 0 diverged" in text
     for name in ("results.csv", "summary.csv", "report.md", "study.json",
                  "figures/histograms.png", "figures/boxplots.png"):  # fmt: skip
         assert (out / name).is_file(), name

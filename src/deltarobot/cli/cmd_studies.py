@@ -148,7 +148,7 @@ def _saved(out: Path) -> int:
 
 
 def _print_metrics(summary: list[dict[str, Any]]) -> None:
-    from ..report.study_figures import unit
+    from ..report.study_figures import label, unit
     from ..report.tables import text_table
     from ..studies.montecarlo import HISTOGRAM_COLUMNS as shown
 
@@ -163,7 +163,7 @@ def _print_metrics(summary: list[dict[str, Any]]) -> None:
     for e in (by_metric[m] for m in (*shown, *drive) if m in by_metric):
         scale, name = unit(e["metric"])
         rows.append(
-            [e["metric"], name]
+            [label(e["metric"]), name]
             + [
                 f"{e[k] * scale:.4g}" if e["n"] else "–"
                 for k in ("mean", "p5", "p50", "p95", "max")

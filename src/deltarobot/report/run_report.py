@@ -47,7 +47,7 @@ def save_run(result: SimulationResult, scenario: Scenario, directory: str | Path
         "",
         markdown_table(header, rows),
         "",
-        "Joint and XY RMS over t ≥ 2 s; convergence: every joint error below 5e-3 rad after it;"
+        "Joint and XY RMS over t ≥ 2 s; convergence: every joint error below 5 mrad after it;"
         " chattering: mean total variation of τ per second over t ≥ 2 s.",
         "",
         "## The thesis's precision claims",

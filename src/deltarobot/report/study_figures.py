@@ -22,7 +22,8 @@ from numpy.typing import ArrayLike
 
 from ..run_folder import save_figure
 
-#: display scale and unit of a metric column, by its name's start
+#: display scale and unit of a metric column, by its name's start (the name ends in the
+#: SI unit its file holds: ``rms_joint_error_rad`` in rad, shown in mrad; docs/metrics.md)
 _UNITS = (
     ("rms_joint_error_rad", 1e3, "mrad"),
     ("max_joint_error_rad", 1e3, "mrad"),
@@ -40,6 +41,8 @@ _UNITS = (
     ("copper_loss_J", 1.0, "J"),
     ("shaft_work_J", 1.0, "J"),
 )
+#: the SI suffixes of the names above
+_SI = ("_Nm_per_s", "_rad", "_Nm", "_m", "_s", "_J", "_A")
 
 
 def unit(column: str) -> tuple[float, str]:
@@ -48,6 +51,17 @@ def unit(column: str) -> tuple[float, str]:
         if column.startswith(prefix):
             return scale, name
     return 1.0, ""
+
+
+def label(column: str) -> str:
+    """A metric column's name as tables and figures show it beside its display unit
+    (:func:`unit`): without the SI suffix, so that no label says rad beside mrad
+    (``rms_joint_error_rad_1`` → ``rms_joint_error_1``)."""
+    for prefix, _, _ in _UNITS:
+        if column.startswith(prefix):
+            base = next(prefix[: -len(si)] for si in _SI if prefix.endswith(si))
+            return base + column[len(prefix) :]
+    return column
 
 
 def _save(fig: Figure, path: Path) -> Path:
@@ -94,7 +108,7 @@ def histograms(
             ax.legend(fontsize=7)
         else:
             ax.text(0.5, 0.5, "no finite values", ha="center", transform=ax.transAxes)
-        ax.set_xlabel(f"{col} [{name}]" if name else col, fontsize=8)
+        ax.set_xlabel(f"{label(col)} [{name}]" if name else col, fontsize=8)
         ax.set_ylabel("runs")
         ax.grid(alpha=0.3)
     for ax in list(axes.flat)[len(columns) :]:
@@ -110,7 +124,7 @@ def boxplots(
     """Box plots (whiskers 5-95 %, worst as a dot) of groups of columns (e.g. per joint)."""
     nr, nc = _grid(len(groups))
     fig, axes = plt.subplots(nr, nc, figsize=(4.2 * nc, 3.2 * nr), squeeze=False)
-    for ax, (label, cols) in zip(axes.flat, groups.items(), strict=False):
+    for ax, (group, cols) in zip(axes.flat, groups.items(), strict=False):
         scale, name = unit(cols[0])
         data = [_values(rows, c) * scale for c in cols]
         if any(d.size for d in data):
@@ -123,7 +137,7 @@ def boxplots(
                 if d.size:
                     ax.plot(i, d.max(), "r.", ms=6)
             ax.set_xticks(range(1, len(cols) + 1), [c.rsplit("_", 1)[-1] for c in cols])
-        ax.set_title(f"{label} [{name}]" if name else label, fontsize=9)
+        ax.set_title(f"{group} [{name}]" if name else group, fontsize=9)
         ax.grid(alpha=0.3)
     for ax in list(axes.flat)[len(groups) :]:
         ax.set_visible(False)

@@ -112,18 +112,18 @@ def precision_claims(m: Metrics) -> list[Claim]:
     """The thesis's precision claims checked against one run's metrics."""
     joint = max(m.rms_joint_error_rad)
     xy = max(m.rms_xyz_error_m[:2])
+    tol_mrad = m.convergence_tol_rad * 1e3
     return [
         Claim(
             "converged before 2 s",
-            f"{m.convergence_time_s:.3g} s (every joint error < {m.convergence_tol_rad:g} rad "
-            "after it)"
+            f"{m.convergence_time_s:.3g} s (every joint error < {tol_mrad:g} mrad after it)"
             if math.isfinite(m.convergence_time_s)
-            else f"never (a joint error is >= {m.convergence_tol_rad:g} rad until the end)",
+            else f"never (a joint error is >= {tol_mrad:g} mrad until the end)",
             m.convergence_time_s < CLAIM_CONVERGENCE_S,
         ),
         Claim(
-            "joint RMS error 0.002 rad",
-            f"{joint:.2e} rad (worst joint, t ≥ {m.t_steady_s:g} s)",
+            "joint RMS error 0.002 rad (2 mrad)",
+            f"{joint * 1e3:.3g} mrad (worst joint, t ≥ {m.t_steady_s:g} s)",
             joint <= CLAIM_JOINT_RMS_RAD,
         ),
         Claim(

@@ -223,7 +223,7 @@ def report_markdown(
     figures: Sequence[Path] = (),
 ) -> str:
     """The study's ``report.md``."""
-    from ..report.study_figures import unit
+    from ..report.study_figures import label, unit
 
     counts = status_counts(rows)
     out = [
@@ -246,8 +246,9 @@ def report_markdown(
     ]
     for e in summary:
         scale, name = unit(e["metric"])
+        shown = label(e["metric"])
         out.append(
-            f"| {e['metric']} | {name} | {_fmt(e['mean'], scale)} | {_fmt(e['p5'], scale)} | "
+            f"| {shown} | {name} | {_fmt(e['mean'], scale)} | {_fmt(e['p5'], scale)} | "
             f"{_fmt(e['p50'], scale)} | {_fmt(e['p95'], scale)} | {_fmt(e['p99'], scale)} | "
             f"{_fmt(e['max'], scale)} | {e['worst_index']} |"
         )
