@@ -242,12 +242,13 @@ def test_mp4(run_dir, tmp_path):
     assert np.mean(np.abs(frames[0].astype(int) - frames[-1]) > 40) > 0.001
 
 
-def test_mp4_without_the_extra(run_dir, tmp_path, monkeypatch):
+@pytest.mark.parametrize("fmt", ["mp4", "gif"])
+def test_video_without_the_extra(run_dir, tmp_path, monkeypatch, fmt):
     for name in ("imageio", "imageio.v2", "imageio_ffmpeg"):
         monkeypatch.setitem(sys.modules, name, None)  # import raises ImportError
-    with pytest.raises(MissingExtraError, match=r"pip install 'deltarobot\[video\]'"):
-        A.animate_run(run_dir, tmp_path / "a.mp4", fps=2, dpi=DPI, progress=False)
-    assert not (tmp_path / "a.mp4").exists()
+    with pytest.raises(MissingExtraError, match=rf"writing {fmt} needs .*deltarobot\[video\]"):
+        A.animate_run(run_dir, tmp_path / f"a.{fmt}", fps=2, dpi=DPI, progress=False)
+    assert not (tmp_path / f"a.{fmt}").exists()
 
 
 def test_snapshot_and_bad_arguments(run_dir, tmp_path):

@@ -13,9 +13,9 @@ axis), the platform triangle, the whole desired path and the actual path traced 
 
 Rendering is headless: a bare :class:`matplotlib.figure.Figure` on the Agg canvas (no
 pyplot, no display). The figure and its artists are built once; each frame only updates
-their data and redraws the moving artists over a saved background (blitting). mp4 needs
-the optional extra ``video`` (imageio with imageio-ffmpeg, whose wheel ships ffmpeg);
-gif and PNG need only matplotlib and Pillow.
+their data and redraws the moving artists over a saved background (blitting). mp4 and
+gif need the optional extra ``video`` (imageio with imageio-ffmpeg, whose wheel ships
+ffmpeg); PNG needs only matplotlib.
 """
 
 from __future__ import annotations
@@ -34,7 +34,6 @@ from ..errors import ScenarioError
 from ..kinematics import as_vectors
 from ..robot import DeltaRobot
 from .frame_timing import check_rate, frame_times, sample_indices
-from .gif import GifWriter
 from .scene import Scene, check_dpi, check_views
 from .video import open_writer, resolve_format
 
@@ -286,10 +285,6 @@ def animate_run(
     # leaves a shorter video under the final name (a leftover .part is overwritten next time)
     with run_folder.atomic_path(path) as tmp:
         writer = open_writer(fmt, tmp, fps)
-        if isinstance(writer, GifWriter):
-            # one palette for all frames, from the busiest: the last, with the whole path
-            scene.show(int(idx[-1]), float(times[-1]))
-            writer.set_palette(scene.grab())
         try:
             for frame in _frames(scene, idx, times, progress):
                 writer.add(frame)
