@@ -41,13 +41,14 @@ def test_grid_edges_need_three_values():
 
 def test_edge_warning_says_what_to_widen():
     with pytest.warns(
-        ResultWarning, match=r"on the edge of the search box \(k = 1\): .*widen --grid"
+        ResultWarning,
+        match=r"of the sweep lies on the edge of its search box \(k = 1\): .*widen --grid",
     ):
-        text = edge_warning("deltarobot sweep", ["k = 1"], "--grid")
-    assert text is not None and text.startswith("deltarobot sweep: the best point")
+        text = edge_warning("sweep", ["k = 1"], "--grid")
+    assert text is not None and text.startswith("the best point of the sweep")
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        assert edge_warning("deltarobot sweep", [], "--grid") is None
+        assert edge_warning("sweep", [], "--grid") is None
 
 
 def test_a_sweep_whose_best_point_is_on_the_grid_edge_warns(base, tmp_path):
@@ -57,7 +58,7 @@ def test_a_sweep_whose_best_point_is_on_the_grid_edge_warns(base, tmp_path):
         )
     assert res.points[res.best]["k_s"] == 1.0
     assert (
-        "**Warning:** deltarobot sweep: the best point lies on the edge"
+        "**Warning:** the best point of the sweep lies on the edge"
         in (tmp_path / "report.md").read_text()
     )
 
@@ -70,7 +71,7 @@ def test_a_tune_that_ends_on_its_bound_warns(base, tmp_path):
             progress=False, figures=False,
         )  # fmt: skip
     assert res.best_gains["k_s"] == pytest.approx(2.0, rel=0.02)
-    assert "**Warning:** deltarobot tune" in (tmp_path / "report.md").read_text()
+    assert "**Warning:** the best point of the tune" in (tmp_path / "report.md").read_text()
 
 
 # --- the torque limit ---------------------------------------------------------------------
@@ -107,3 +108,12 @@ def test_the_cli_prints_the_note_once(tmp_path, capsys):
     captured = capsys.readouterr()
     assert captured.out.count("N m limit for") == 1 and "ResultWarning" not in captured.err
     assert "**Note:** the torque is at its ±1.6 N m limit" in (out / "report.md").read_text()
+
+
+def test_the_cli_prints_an_edge_warning_as_one_line(tmp_path, capsys):
+    argv = ["tune", "--controller", "csmc", "--gains", "k_s", "--bounds", "k_s=0.2:0.885"]
+    argv += ["--samples", "1", "--budget", "6", "--duration", "2.5", "--no-progress"]
+    assert main([*argv, "--out", str(tmp_path / "t")]) == 0
+    err = capsys.readouterr().err
+    assert err.count("deltarobot tune: warning: the best point of the tune lies on the edge") == 1
+    assert "k_s = 0.885 at its upper bound 0.885" in err and "ResultWarning" not in err

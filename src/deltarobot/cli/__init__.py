@@ -13,7 +13,7 @@ import os
 import pkgutil
 import sys
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import TextIO
 
 from .. import __version__
@@ -39,20 +39,26 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _show_warning(
-    message: Warning | str,
-    category: type[Warning],
-    filename: str,
-    lineno: int,
-    file: TextIO | None = None,
-    line: str | None = None,
-) -> None:
-    """A :class:`ResultWarning` as one line, ``deltarobot: warning: ...``; others as usual."""
-    if issubclass(category, ResultWarning):
-        print(f"deltarobot: warning: {message}", file=sys.stderr)
-    else:
-        text = warnings.formatwarning(message, category, filename, lineno, line)
-        (file or sys.stderr).write(text)
+def _warning_printer(command: str) -> Callable[..., None]:
+    """A ``warnings.showwarning`` that prints a :class:`ResultWarning` as one line,
+    ``deltarobot COMMAND: warning: ...``, and other warnings as usual."""
+
+    def show(
+        message: Warning | str,
+        category: type[Warning],
+        filename: str,
+        lineno: int,
+        file: TextIO | None = None,
+        line: str | None = None,
+    ) -> None:
+        if issubclass(category, ResultWarning):
+            print(f"deltarobot {command}: warning: {message}", file=sys.stderr)
+        else:
+            (file or sys.stderr).write(
+                warnings.formatwarning(message, category, filename, lineno, line)
+            )
+
+    return show
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -64,7 +70,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         with warnings.catch_warnings():
-            warnings.showwarning = _show_warning
+            warnings.showwarning = _warning_printer(args.command)
             return int(args.func(args) or 0)
     except DeltaRobotError as exc:
         print(f"deltarobot {args.command}: error: {exc}", file=sys.stderr)

@@ -71,7 +71,7 @@ def saturation_note(t: FloatArray, tau: FloatArray, limit: float) -> str | None:
     if not joints:
         return None
     return (
-        f"the torque is at its ±{limit:g} N m limit for {100 * fraction:.2g} % of "
+        f"the torque is at its ±{limit:g} N m limit for {100 * fraction:.3g} % of "
         f"t ≥ {T_STEADY:g} s (joint{'s' * (len(joints) > 1)} {', '.join(map(str, joints))}): "
         "the controller asks for "
         "more than the actuators give, so the metrics are those of a saturated loop"

@@ -72,14 +72,15 @@ def grid_edges(axes: Sequence[Any], best: Mapping[str, float]) -> list[str]:
     return out
 
 
-def edge_warning(command: str, edges: Sequence[str], widen: str) -> str | None:
-    """Warn (:class:`ResultWarning`) that the best point of ``command`` lies on the edge of
-    its search box, and return the text; None when ``edges`` is empty."""
+def edge_warning(study: str, edges: Sequence[str], widen: str) -> str | None:
+    """Warn (:class:`ResultWarning`) that the best point of ``study`` (``"tune"``,
+    ``"sweep"``) lies on the edge of its search box, and return the text; None when
+    ``edges`` is empty."""
     if not edges:
         return None
     text = (
-        f"{command}: the best point lies on the edge of the search box ({'; '.join(edges)}): "
-        f"the optimum may lie outside it; widen {widen} and run again"
+        f"the best point of the {study} lies on the edge of its search box "
+        f"({'; '.join(edges)}): the optimum may lie outside it; widen {widen} and run again"
     )
     warnings.warn(text, ResultWarning, stacklevel=3)
     return text

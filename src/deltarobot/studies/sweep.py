@@ -279,7 +279,7 @@ def run_sweep(
         figs = draw_figures(axes, points, folder / "figures") if figures else []
         report = report_markdown(plan, axes, points, best, prog, figs)
         edges = grid_edges(axes, plan.point(best)) if best >= 0 else []
-        if edge := edge_warning("deltarobot sweep", edges, "--grid"):
+        if edge := edge_warning("sweep", edges, "--grid"):
             report += f"\n**Warning:** {edge}.\n"
         _store.atomic_write_text(folder / "report.md", report)
         return SweepResult(folder, rows, points, int(best), prog)

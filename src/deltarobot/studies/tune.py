@@ -239,7 +239,7 @@ def _write_outputs(
     best = min(evals, key=lambda e: (e["cost"], e["index"]))
     best_gains = {k: float(best[k]) for k in tuned_keys}
     tuned = scenario_with_gains(base, name, ctrl, best_gains)
-    edge = edge_warning("deltarobot tune", edge_keys(best_gains, box), "--bounds")
+    edge = edge_warning("tune", edge_keys(best_gains, box), "--bounds")
     header = (
         f"# tuned by `deltarobot tune` ({method}, {len(evals)} evaluations x {n_samples} "
         f"samples): cost {best['cost']:.6g}, start {start_cost:.6g}\n"
