@@ -73,6 +73,14 @@ def test_a_plot_draws_into_axes_of_your_own(result):
     assert all(len(a.lines) == 1 for a in axes)
 
 
+def test_the_paths_draw_into_a_3d_or_a_plain_axes(result):
+    fig = Figure()
+    ax3, axy = fig.add_subplot(1, 2, 1, projection="3d"), fig.add_subplot(1, 2, 2)
+    assert result.plot("paths", ax=ax3) is fig and len(ax3.lines) == 2 and not axy.lines
+    assert result.plot("paths", ax=axy) is fig and len(axy.lines) == 2
+    assert np.allclose(axy.lines[1].get_xdata(), result.p[:, 0] * 1e3)
+
+
 def test_bad_plot_requests_say_what_is_allowed(result):
     with pytest.raises(ValueError, match="unknown plot 'bode'; choose from joint_tracking"):
         result.plot("bode")

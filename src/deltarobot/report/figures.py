@@ -178,21 +178,30 @@ def xyz_errors(
     )
 
 
-def paths(results: Runs, labels: Sequence[str] | None = None) -> Figure:
+def paths(results: Runs, labels: Sequence[str] | None = None, *, ax: AxesArg = None) -> Figure:
     """3-D and XY paths of the platform [mm] against the reference (Figs. 5.17, 5.20,
     5.24). The 3-D axes are equal (a cube around the path, at least
-    :data:`Z_WINDOW_MM` a side), so that micrometre errors look as small as they are."""
+    :data:`Z_WINDOW_MM` a side), so that micrometre errors look as small as they are.
+    ``ax``: a 3-D Axes (``projection="3d"``) takes the 3-D path, a plain one the XY path,
+    a sequence of the two both."""
     runs, names = _runs(results, labels)
-    fig = Figure(figsize=(11, 5), layout="tight")
-    ax3 = fig.add_subplot(1, 2, 1, projection="3d")
-    axy = fig.add_subplot(1, 2, 2)
+    if ax is None:
+        fig = Figure(figsize=(11, 5), layout="tight")
+        axes = [fig.add_subplot(1, 2, 1, projection="3d"), fig.add_subplot(1, 2, 2)]
+    else:
+        axes = [ax] if isinstance(ax, Axes) else list(ax)
+        fig = cast(Figure, axes[0].get_figure(root=True))
+    for a in axes:
+        (_path_3d if a.name == "3d" else _path_xy)(a, runs, names)
+    return fig
+
+
+def _path_3d(ax3: Any, runs: Sequence[Run], names: Sequence[str]) -> None:
     ref = runs[0].p_ref * MM
     ax3.plot(ref[:, 0], ref[:, 1], ref[:, 2], "k--", lw=1.2, label="reference")
-    axy.plot(ref[:, 0], ref[:, 1], "k--", lw=1.2, label="reference")
     for res, name in zip(runs, names, strict=True):
         p = res.p * MM
         ax3.plot(p[:, 0], p[:, 1], p[:, 2], lw=1.0, label=name)
-        axy.plot(p[:, 0], p[:, 1], lw=1.0, label=name)
     pts = np.concatenate([ref, *[r.p * MM for r in runs]])
     mid = 0.5 * (pts.max(axis=0) + pts.min(axis=0))
     half = max(0.5 * Z_WINDOW_MM, 0.55 * float(np.ptp(pts, axis=0).max()))
@@ -201,13 +210,19 @@ def paths(results: Runs, labels: Sequence[str] | None = None) -> Figure:
         getattr(ax3, f"set_{axis}label")(f"{axis} [mm]")
     ax3.set_box_aspect((1, 1, 1))
     ax3.set_title("Platform path")
+
+
+def _path_xy(axy: Axes, runs: Sequence[Run], names: Sequence[str]) -> None:
+    ref = runs[0].p_ref * MM
+    axy.plot(ref[:, 0], ref[:, 1], "k--", lw=1.2, label="reference")
+    for res, name in zip(runs, names, strict=True):
+        axy.plot(res.p[:, 0] * MM, res.p[:, 1] * MM, lw=1.0, label=name)
     axy.set_xlabel("x [mm]")
     axy.set_ylabel("y [mm]")
     axy.set_aspect("equal", adjustable="datalim")
     axy.grid(alpha=0.3)
     axy.set_title("XY path")
     axy.legend(fontsize=8)
-    return fig
 
 
 def adaptive_estimates(result: Run, *, ax: Axes | None = None) -> Figure:
