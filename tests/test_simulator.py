@@ -176,3 +176,18 @@ def test_a_python_controller_that_returns_the_wrong_shape_is_named(short):
     sc = dataclasses.replace(short, controller=FiveTorques(short.controller))
     with pytest.raises(ScenarioError, match=r"FiveTorques\.output must return 3 finite numbers"):
         simulate(sc)
+
+
+def test_simulate_compiles_on_a_short_copy_only_the_first_time(monkeypatch):
+    from deltarobot.sim import simulator
+
+    sc = dataclasses.replace(load_scenario("thesis-circle"), duration=0.05)
+    copies = []
+    real = simulator._short_copy
+    monkeypatch.setattr(simulator, "_short_copy", lambda s: copies.append(real(s)) or copies[-1])
+    for scenario in (sc, dataclasses.replace(sc, controller=PythonController(sc.controller))):
+        simulate(scenario)  # compiles (or loads) on a copy unless this process did already
+        assert all(c.duration == 2 * c.timing.control_period for c in copies)
+        copies.clear()
+        again = simulate(scenario)
+        assert copies == [] and again.info["compile_time_s"] >= 0

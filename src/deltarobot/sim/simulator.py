@@ -27,6 +27,7 @@ from ..trajectories import name_of
 from . import _compiled as C
 from ._drive_loop import drive_summary
 from ._generic import LoopStopped, run_generic
+from ._stages import plant_acceleration
 from ._stepping import run_stepping
 from .records import LoopSpec, Outputs, has_drive, new_outputs
 from .result import SimulationResult
@@ -139,8 +140,10 @@ def simulate(scenario: Scenario) -> SimulationResult:
     )
     reference = half_step_reference(scenario)
     spec = build_spec(scenario, reference)
-    stepping = loop_path(scenario) is Path.STEPPING
-    kernel = C.controller_step if stepping else C.loop_kernel(spec)
+    path = loop_path(scenario)
+    # a kernel the path calls: compiled in this process yet, or not
+    kernel = {Path.STEPPING: C.controller_step, Path.GENERIC: plant_acceleration}.get(path)
+    kernel = kernel or C.loop_kernel(spec)
     compile_start = time.perf_counter()
     if is_first_call(kernel):  # compile (or load) on a short copy: kept out of the loop time
         with first_call(kernel):
