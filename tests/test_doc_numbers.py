@@ -80,3 +80,18 @@ def test_the_studies_page_gives_the_pareto_defaults_of_the_code():
     assert {_range(g)[1] * _range(h)[1] for g, h in DEFAULT_GRIDS.values()} == {20}
     assert f"{_range(lam)[1]} × {_range(k_s)[1]} log-spaced points each" in text
     assert text.count("points each") == 2 and "20 points each" in text
+
+
+# docs/controllers.md is left to its own rework (its results table predates the units)
+UNIT_CHECKED = sorted(
+    p for p in [ROOT / "README.md", *(ROOT / "docs").glob("*.md")] if p.name != "controllers.md"
+)
+
+
+@pytest.mark.parametrize("doc", UNIT_CHECKED, ids=lambda p: p.name)
+def test_joint_errors_are_quoted_in_mrad(doc):
+    text = " ".join(doc.read_text().split())
+    in_rad = re.findall(r"joint RMS[^.;|]{0,40}?\d(?:\.\d+)?(?:e-\d+)? rad\b(?! \(2 mrad\))", text)
+    in_rad = [q for q in in_rad if not q.endswith("0.002 rad")]  # the thesis's own claim
+    assert not in_rad, f"{doc.name} quotes joint RMS errors in rad (docs/metrics.md: mrad)"
+    assert "joint RMS [rad]" not in text
