@@ -160,6 +160,21 @@ def test_compare_runs_loads_saved_runs_without_simulating(
     }
 
 
+def test_compare_runs_reads_the_trajectory_of_an_older_folder(saved, tmp_path, capsys):
+    import json
+    import shutil
+
+    old = shutil.copytree(saved, tmp_path / "old")
+    metrics = json.loads((old / "metrics.json").read_text())
+    del metrics["info"]["trajectory"]  # as written before runs named their trajectory
+    (old / "metrics.json").write_text(json.dumps(metrics))
+    assert main(["compare", "--runs", str(old), "--out", str(tmp_path / "a")]) == 0
+    assert "not checked (the thesis's claims are about its circle" in capsys.readouterr().out
+    (old / "scenario.toml").write_text(dr.load_scenario("thesis-circle").to_toml())
+    assert main(["compare", "--runs", str(old), "--out", str(tmp_path / "b")]) == 0
+    assert "old: thesis claims hold" in capsys.readouterr().out
+
+
 def test_compare_runs_refuses_scenario_options_and_missing_folders(saved, tmp_path, capsys):
     o = str(tmp_path / "o")
     cases = [

@@ -160,6 +160,9 @@ def _compare_runs(args: argparse.Namespace) -> int:
     if len(set(labels)) < len(labels):
         raise ScenarioError(f"--runs: a run folder is given twice: {', '.join(args.runs)}")
     results = {label: load_run(d) for label, d in zip(labels, folders, strict=True)}
+    for d, res in zip(folders, results.values(), strict=True):
+        if "trajectory" not in res.info:  # a folder written before runs named it
+            res.info["trajectory"] = _saved_trajectory(d)
     out = Path(args.out) if args.out else default_out("runs", "compare")
     outputs.prepare_folder(out, overwrite=args.overwrite)
     with outputs.sigterm_as_exit():
@@ -169,6 +172,18 @@ def _compare_runs(args: argparse.Namespace) -> int:
             raise outputs.write_failed(exc, out) from None
     print(f"figures and tables in {out}/")
     return 0
+
+
+def _saved_trajectory(folder: Path) -> str | None:
+    """The ``[trajectory] name`` of ``folder``'s ``scenario.toml``, None without one."""
+    import tomllib
+
+    try:
+        data = tomllib.loads((folder / "scenario.toml").read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return None
+    name = data.get("trajectory", {}).get("name")
+    return name if isinstance(name, str) else None
 
 
 def _write_comparison(title: str, results: dict[str, Any], out: Path) -> None:

@@ -74,8 +74,8 @@ def saturation_note(t: FloatArray, tau: FloatArray, limit: float) -> str | None:
     return (
         f"the torque is at its ±{limit:g} N m limit for {100 * fraction:.3g} % of "
         f"t ≥ {T_STEADY:g} s (joint{'s' * (len(joints) > 1)} {', '.join(map(str, joints))}): "
-        "the controller asks for "
-        "more than the actuators give, so the metrics are those of a saturated loop"
+        "the controller asks for more than the actuators give, so the metrics are those of a "
+        "saturated loop"
     )
 
 
