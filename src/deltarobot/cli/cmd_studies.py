@@ -62,7 +62,7 @@ def _out(args: argparse.Namespace, sc: Scenario, tag: str) -> Path:
         return Path(args.out)
     if getattr(args, "resume", False):
         raise SystemExit(f"deltarobot {tag}: --resume needs --out DIR (the study to complete)")
-    return default_out(sc, tag)
+    return default_out(sc.name, tag)
 
 
 def _run_with_backend(args: argparse.Namespace, folder: Path, fn: Any, **kwargs: Any) -> Any:
@@ -148,7 +148,7 @@ def _saved(out: Path) -> int:
 
 
 def _print_metrics(summary: list[dict[str, Any]]) -> None:
-    from ..report.study_figures import unit
+    from ..report.study_figures import label, unit
     from ..report.tables import text_table
     from ..studies.montecarlo import HISTOGRAM_COLUMNS as shown
 
@@ -163,7 +163,7 @@ def _print_metrics(summary: list[dict[str, Any]]) -> None:
     for e in (by_metric[m] for m in (*shown, *drive) if m in by_metric):
         scale, name = unit(e["metric"])
         rows.append(
-            [e["metric"], name]
+            [label(e["metric"]), name]
             + [
                 f"{e[k] * scale:.4g}" if e["n"] else "–"
                 for k in ("mean", "p5", "p50", "p95", "max")
@@ -207,10 +207,7 @@ def _montecarlo(args: argparse.Namespace) -> int:
         + (f"; {prog.skipped} were already done" if prog.skipped else "")
     )
     if prog.ran:
-        print(
-            f"ran {prog.ran} runs in {prog.wall_s:.1f} s: {prog.throughput:.0f} simulated "
-            "robot-seconds per wall-second"
-        )
+        print(prog.summary())
     print(f"results in {out}/ (results.csv, summary.csv, report.md, worst/*.toml)")
     return 0
 

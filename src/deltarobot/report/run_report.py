@@ -9,6 +9,7 @@ from ..scenarios import Scenario
 from ..sim.result import SimulationResult
 from . import drive_figures, figures
 from .tables import (
+    claims_not_applicable,
     claims_table,
     drive_section,
     markdown_table,
@@ -41,16 +42,21 @@ def save_run(result: SimulationResult, scenario: Scenario, directory: str | Path
         f"{scenario.duration:g} s at dt = {scenario.dt:g} s; wall time "
         f"{result.info.get('wall_time_s', float('nan')):.2f} s.",
         "",
+        *[f"**Note:** {note}.\n" for note in result.info.get("notes", [])],
         "## Metrics",
         "",
         markdown_table(header, rows),
         "",
-        "Joint and XY RMS over t ≥ 2 s; convergence: every joint error below 5e-3 rad after it;"
+        "Joint and XY RMS over t ≥ 2 s; convergence: every joint error below 5 mrad after it;"
         " chattering: mean total variation of τ per second over t ≥ 2 s.",
         "",
         "## The thesis's precision claims",
         "",
-        claims_table(precision_claims(result.metrics)),
+        (
+            f"Not checked: {why}."
+            if (why := claims_not_applicable(result.info))
+            else claims_table(precision_claims(result.metrics))
+        ),
         "",
         *drive_section(result.metrics, scenario.drive),
         "## Figures",

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 from ..drive.model import Drive
 from ..metrics import Metrics
@@ -83,22 +84,46 @@ class Claim:
     holds: bool
 
 
+#: the trajectories and controller families of the thesis's experiments: its claims are
+#: about these, and verdicts are given for them only
+THESIS_TRAJECTORIES = ("circle", "figure8")
+THESIS_CONTROLLERS = ("csmc", "rnftsmc", "anftsmc")
+
+
+def claims_not_applicable(info: Mapping[str, Any]) -> str | None:
+    """Why the thesis's claims say nothing about a run with ``info`` (its trajectory is
+    not one of :data:`THESIS_TRAJECTORIES`, or its controller not of
+    :data:`THESIS_CONTROLLERS`), or None when they apply."""
+    trajectory = info.get("trajectory")
+    controller = str(info.get("controller", ""))
+    if trajectory not in THESIS_TRAJECTORIES:
+        return "the thesis's claims are about its circle and figure-8; this run tracks " + (
+            f"'{trajectory}'" if trajectory else "a trajectory its info does not name"
+        )
+    if not controller.startswith(THESIS_CONTROLLERS):
+        return (
+            "the thesis's claims are about its sliding-mode controllers (CSMC, RNFTSMC, "
+            f"ANFTSMC); this run uses '{controller}'"
+        )
+    return None
+
+
 def precision_claims(m: Metrics) -> list[Claim]:
     """The thesis's precision claims checked against one run's metrics."""
     joint = max(m.rms_joint_error_rad)
     xy = max(m.rms_xyz_error_m[:2])
+    tol_mrad = m.convergence_tol_rad * 1e3
     return [
         Claim(
             "converged before 2 s",
-            f"{m.convergence_time_s:.3g} s (every joint error < {m.convergence_tol_rad:g} rad "
-            "after it)"
+            f"{m.convergence_time_s:.3g} s (every joint error < {tol_mrad:g} mrad after it)"
             if math.isfinite(m.convergence_time_s)
-            else f"never (a joint error is >= {m.convergence_tol_rad:g} rad until the end)",
+            else f"never (a joint error is >= {tol_mrad:g} mrad until the end)",
             m.convergence_time_s < CLAIM_CONVERGENCE_S,
         ),
         Claim(
-            "joint RMS error 0.002 rad",
-            f"{joint:.2e} rad (worst joint, t ≥ {m.t_steady_s:g} s)",
+            "joint RMS error 0.002 rad (2 mrad)",
+            f"{joint * 1e3:.3g} mrad (worst joint, t ≥ {m.t_steady_s:g} s)",
             joint <= CLAIM_JOINT_RMS_RAD,
         ),
         Claim(

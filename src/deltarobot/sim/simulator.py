@@ -12,17 +12,22 @@ from __future__ import annotations
 
 import dataclasses
 import time
+import warnings
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from .._compiling import first_call, is_first_call
 from ..budget import check_memory, run_bytes
-from ..errors import ScenarioError
+from ..errors import ResultWarning, ScenarioError
+from ..metrics import T_STEADY, time_at_limit
 from ..scenarios import PlantKind, Scenario
+from ..trajectories import name_of
 from . import _compiled as C
 from ._drive_loop import drive_summary
 from ._generic import LoopStopped, run_generic
+from ._stages import plant_acceleration
 from ._stepping import run_stepping
 from .records import LoopSpec, Outputs, has_drive, new_outputs
 from .result import SimulationResult
@@ -42,6 +47,7 @@ __all__ = [
     "half_step_reference",
     "loop_notes",
     "run_spec",
+    "saturation_note",
     "simulate",
 ]
 
@@ -57,6 +63,20 @@ def loop_notes(scenario: Scenario) -> list[str]:
             f" simulation.dt = {scenario.dt:g} s is used by the analytic plants only"
         )
     return notes
+
+
+def saturation_note(t: FloatArray, tau: FloatArray, limit: float) -> str | None:
+    """What to say about a run whose torque ``tau`` (N, 3) [N m] is at ``±limit`` after the
+    start (t >= 2 s, where the metrics are taken), or None when it never is."""
+    fraction, joints = time_at_limit(t, tau, limit)
+    if not joints:
+        return None
+    return (
+        f"the torque is at its ±{limit:g} N m limit for {100 * fraction:.3g} % of "
+        f"t ≥ {T_STEADY:g} s (joint{'s' * (len(joints) > 1)} {', '.join(map(str, joints))}): "
+        "the controller asks for more than the actuators give, so the metrics are those of a "
+        "saturated loop"
+    )
 
 
 def run_spec(scenario: Scenario, spec: LoopSpec) -> Outputs:
@@ -120,16 +140,23 @@ def simulate(scenario: Scenario) -> SimulationResult:
     )
     reference = half_step_reference(scenario)
     spec = build_spec(scenario, reference)
-    stepping = loop_path(scenario) is Path.STEPPING
-    kernel = C.controller_step if stepping else C.loop_kernel(spec)
-    # False under NUMBA_DISABLE_JIT, where the kernels are plain functions
-    first_call = hasattr(kernel, "signatures") and not kernel.signatures
+    path = loop_path(scenario)
+    # a kernel the path calls: compiled in this process yet, or not
+    kernel = {Path.STEPPING: C.controller_step, Path.GENERIC: plant_acceleration}.get(path)
+    kernel = kernel or C.loop_kernel(spec)
+    compile_start = time.perf_counter()
+    if is_first_call(kernel):  # compile (or load) on a short copy: kept out of the loop time
+        with first_call(kernel):
+            short = _short_copy(scenario)
+            run_spec(short, build_spec(short, half_step_reference(short)))
+    compile_time = time.perf_counter() - compile_start
     loop_start = time.perf_counter()
     out = run_spec(scenario, spec)
     loop_time = time.perf_counter() - loop_start
     info: dict[str, Any] = {
         "scenario": scenario.name,
         "controller": controller_label(scenario),
+        "trajectory": _trajectory_name(scenario),
         "plant": scenario.plant.value,
         "controller_model": scenario.controller_model.value,
         "mode": scenario.mode.value,
@@ -138,13 +165,17 @@ def simulate(scenario: Scenario) -> SimulationResult:
         "duration_s": scenario.duration,
         "wall_time_s": time.perf_counter() - start,
         "loop_time_s": loop_time,
-        "loop_includes_jit": first_call,
+        "compile_time_s": compile_time,
         "notes": loop_notes(scenario),
     }
     names = getattr(scenario.controller, "state_names", None)
     state_names = tuple(names) if names else tuple(f"z{i + 1}" for i in range(spec.nz))
+    t = reference.t[::2].copy()
+    if note := saturation_note(t, out.tau, scenario.effective_torque_limit):
+        info["notes"].append(note)
+        warnings.warn(note, ResultWarning, stacklevel=2)
     return SimulationResult(
-        t=reference.t[::2].copy(),
+        t=t,
         q=out.x[:, 0:3],
         dq=out.x[:, 3:6],
         q_ref=spec.q_ref[::2].copy(),
@@ -167,3 +198,22 @@ def _drive_series(spec: LoopSpec, out: Outputs, info: dict[str, Any]) -> dict[st
         return {}
     info["drive"] = drive_summary(spec.drive, out.stats, out.i, spec.substeps)
     return {"current": out.i, "voltage": out.u, "motor_angle": out.qm}
+
+
+def _trajectory_name(scenario: Scenario) -> str:
+    """The trajectory's name (``trajectories.NAMES``), its class's for one of your own."""
+    try:
+        return name_of(scenario.trajectory)
+    except ValueError:
+        return type(scenario.trajectory).__name__
+
+
+def _short_copy(scenario: Scenario) -> Scenario:
+    """``scenario`` shortened to two control periods or steps (the scenario itself where
+    its time grid allows no such copy, e.g. a MuJoCo step that does not divide ``dt``)."""
+    try:
+        return dataclasses.replace(
+            scenario, duration=2 * max(scenario.timing.control_period, scenario.dt)
+        )
+    except ScenarioError:
+        return scenario
