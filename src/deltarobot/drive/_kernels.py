@@ -38,12 +38,14 @@ DRIVE = Layout(
     current_bandwidth    | Hz        | bandwidth of the closed current loop (first order)
     encoder_counts       | –         | encoder counts per motor revolution (0: exact angle and rate)
     velocity_filter      | Hz        | cut-off of the rate estimate's low-pass (0: none)
+    notch_frequency      | Hz        | centre of the notch filter on the torque command (0: none)
+    notch_damping        | –         | ζ of the notch's poles: its width
     """,
 )
 (D_ACTIVE, D_RATIO, D_EFFICIENCY, D_BACKDRIVE, D_BACKLASH, D_STIFFNESS, D_GEAR_DAMPING,
  D_RESISTANCE, D_INDUCTANCE, D_KT, D_KE, D_ROTOR_INERTIA, D_MOTOR_VISCOUS, D_MOTOR_COULOMB,
  D_VOLTAGE, D_PEAK_CURRENT, D_CONTINUOUS_CURRENT, D_BANDWIDTH, D_ENCODER_COUNTS,
- D_VELOCITY_FILTER) = DRIVE.indices(*DRIVE.names)  # fmt: skip
+ D_VELOCITY_FILTER, D_NOTCH_FREQUENCY, D_NOTCH_DAMPING) = DRIVE.indices(*DRIVE.names)  # fmt: skip
 N_DRIVE = DRIVE.size
 
 #: link-side rate [rad/s] below which the motor's Coulomb friction is smoothed (tanh)
@@ -213,3 +215,32 @@ def segment_integrals(a, lam, i0, h):
     moment = 0.5 * a * h * h + b * (one / lam - h * e / lam)
     squares = a * a * h + 2.0 * a * b * one + b * b * (1.0 - e * e) / (2.0 * lam)
     return integral, moment, squares
+
+
+@njit_kernel
+def notch_coefficients(f0, zeta, period):
+    """The digital notch ``(b0, b1, b2, a1, a2)`` (``a0 = 1``) of the analog
+    ``(s² + ω²) / (s² + 2ζω s + ω²)``, ``ω = 2π f0``, by the bilinear transform prewarped
+    at ``f0`` for the sample ``period``: zero gain at ``f0``, unit gain at 0 Hz."""
+    w = 2.0 * math.pi * f0
+    k = w / math.tan(0.5 * w * period)
+    a0 = k * k + 2.0 * zeta * w * k + w * w
+    b0 = (k * k + w * w) / a0
+    b1 = 2.0 * (w * w - k * k) / a0
+    return b0, b1, b0, b1, (k * k - 2.0 * zeta * w * k + w * w) / a0
+
+
+@njit_kernel
+def notch_step(d, period, state, u):
+    """One sample of the torque command's notch filter (transposed direct form II):
+    ``state = [s1, s2, started]`` of one joint, updated; returns the filtered ``u``. The
+    first sample starts the filter at rest on ``u`` (its output is ``u``)."""
+    b0, b1, b2, a1, a2 = notch_coefficients(d[D_NOTCH_FREQUENCY], d[D_NOTCH_DAMPING], period)
+    if state[2] == 0.0:
+        state[1] = (b2 - a2) * u
+        state[0] = (b1 - a1) * u + state[1]
+        state[2] = 1.0
+    y = b0 * u + state[0]
+    state[0] = b1 * u - a1 * y + state[1]
+    state[1] = b2 * u - a2 * y
+    return y

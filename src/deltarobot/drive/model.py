@@ -51,6 +51,8 @@ PARAMETER_NAMES: tuple[str, ...] = tuple(n for n in DRIVE.names if n != "active"
     current_bandwidth    | > 0          | Hz
     encoder_counts       | integer >= 0 | –
     velocity_filter      | >= 0         | Hz
+    notch_frequency      | >= 0         | Hz
+    notch_damping        | > 0          | –
     """,
     label="drive.{field}",
 )
@@ -101,6 +103,11 @@ class Drive:
     velocity_filter : float
         Cut-off [Hz] of the first-order low-pass on the rate estimated from the encoder,
         >= 0 (0: the raw difference of quantised angles).
+    notch_frequency, notch_damping : float
+        The notch filter on the torque command, as a servo drive has one against the
+        gear's resonance (see :meth:`gear_frequency`): its centre [Hz], >= 0 (0: none),
+        below half the control rate, and the damping ratio ζ > 0 of its poles, which
+        sets its width (the gain is 0 at the centre, −3 dB about ζ·centre either side).
 
     Raises
     ------
@@ -130,6 +137,8 @@ class Drive:
     current_bandwidth: float = 1.0
     encoder_counts: int = 0
     velocity_filter: float = 0.0
+    notch_frequency: float = 0.0
+    notch_damping: float = 0.5
 
     def __post_init__(self) -> None:
         if not (isinstance(self.preset, str) and self.preset.strip()):

@@ -148,6 +148,12 @@ class Scenario:
                 "controller runs at the control period, so set controller.mode = 'sampled' "
                 "(and controller.period), or drive.preset = 'ideal' for torque mode"
             )
+        notch = self.drive.notch_frequency
+        if not self.drive.ideal and notch > 0 and not notch < 0.5 / self.control_period:
+            raise ScenarioError(
+                f"drive.notch_frequency = {notch:g} Hz must be below half the control rate, "
+                f"{0.5 / self.control_period:g} Hz (controller.period = {self.control_period:g} s)"
+            )
         if not isinstance(self.gear_compensation, bool):
             got = self.gear_compensation
             raise ScenarioError(f"controller.gear_compensation must be true or false, got {got!r}")

@@ -29,6 +29,7 @@ from ..drive._kernels import (
     D_INDUCTANCE,
     D_KE,
     D_KT,
+    D_NOTCH_FREQUENCY,
     D_RATIO,
     D_RESISTANCE,
     D_STIFFNESS,
@@ -45,6 +46,7 @@ from ..drive._kernels import (
     current_pieces,
     gear_torque,
     motor_acceleration,
+    notch_step,
     piece_current,
     segment_integrals,
     start_voltage,
@@ -129,6 +131,7 @@ class DriveState(NamedTuple):
     i_end: FloatArray
     i_stage: FloatArray
     tau_gear: FloatArray
+    notch: FloatArray  # (3, 3) each joint's notch filter [s1, s2, started]
 
 
 @njit
@@ -143,6 +146,7 @@ def new_drive_state(spec):
     return DriveState(
         xd, z3.copy(), last_angle, z3.copy(), np.zeros(6), np.zeros(12), np.zeros(12),
         np.zeros((4, 12)), np.zeros((3, N_PIECE)), z3.copy(), z3.copy(), z3.copy(), z3.copy(),
+        np.zeros((3, 3)),
     )  # fmt: skip
 
 
@@ -205,9 +209,15 @@ def gear_deflection(d, tau):
 
 @njit_kernel
 def drive_command(spec, w, ds):
-    """The current command of each joint from the held torque command ``w.tau``."""
+    """The current command of each joint from the held torque command ``w.tau``, through
+    the drive's notch filter when it has one."""
+    d = spec.drive
+    notch = d[D_NOTCH_FREQUENCY] > 0.0
     for j in range(3):
-        ds.i_cmd[j] = current_command(spec.drive, w.tau[j])
+        tau = w.tau[j]
+        if notch:
+            tau = notch_step(d, spec.ratio * spec.h, ds.notch[j], tau)
+        ds.i_cmd[j] = current_command(d, tau)
 
 
 @njit_kernel
