@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import re
 from pathlib import Path
 
@@ -95,3 +96,30 @@ def test_joint_errors_are_quoted_in_mrad(doc):
     in_rad = [q for q in in_rad if not q.endswith("0.002 rad")]  # the thesis's own claim
     assert not in_rad, f"{doc.name} quotes joint RMS errors in rad (docs/metrics.md: mrad)"
     assert "joint RMS [rad]" not in text
+
+
+@pytest.mark.parametrize(
+    ("label", "scenario", "controller", "set_up"),
+    [
+        ("DOB-CSMC, compensated", "thesis-circle-drive-compensated", "dob-csmc", {}),
+        ("DOB-ANFTSMC, compensated", "thesis-circle-drive-compensated", "dob-anftsmc", {}),
+        (
+            "TDE-NFTSMC, delay and gear compensation",
+            "thesis-circle-drive",
+            "tde-nftsmc",
+            {"delay_compensation": "align", "gear_compensation": True},
+        ),
+    ],
+)
+def test_the_readme_rows_beyond_the_thesis(label, scenario, controller, set_up):
+    row = re.search(
+        rf"\n\| {re.escape(label)}[^|]* \| \**([\d.]+)\** \| \**([\d.]+) / ([\d.]+)\** \| (\d+) \|",
+        README,
+    )
+    assert row, f"README: no row {label!r} beyond the thesis"
+    sc = dataclasses.replace(dr.load_scenario(scenario), **set_up).with_controller(controller)
+    m = dr.simulate(sc).metrics
+    assert float(row[1]) == pytest.approx(max(_mrad(m)), rel=0.02)
+    for quoted, measured in zip(row.groups()[1:3], m.rms_xyz_error_m[:2], strict=True):
+        assert float(quoted) == pytest.approx(1e3 * measured, abs=0.006)
+    assert float(row[4]) == pytest.approx(m.chattering_Nm_per_s, rel=0.05)

@@ -64,10 +64,10 @@ class DOBCSMCGains(_Appended, CSMCGains):
         A gain is outside its range (the message names it).
     """
 
-    lam: Vec3Like = 50.0
-    k_pd: Vec3Like = 5.0
+    lam: Vec3Like = 63.4
+    k_pd: Vec3Like = 4.98
     k_s: Vec3Like = 0.05
-    observer_bandwidth: float = 58.0
+    observer_bandwidth: float = 74.4
     APPENDED = _OBSERVER
 
 
@@ -82,13 +82,13 @@ class DOBANFTSMCGains(_Appended, ANFTSMCGains):
         A gain is outside its range (the message names it).
     """
 
-    k: float = 300.0
-    eta: float = 3.0
+    k: float = 415.0
+    eta: float = 0.521
     lambda0: float = 0.0
     lambda1: float = 0.0
     lambda2: float = 0.0
     switching: Switching = field(default_factory=lambda: Switching.tanh(1e-3))
-    observer_bandwidth: float = 60.0
+    observer_bandwidth: float = 103.5
     APPENDED = _OBSERVER
 
 
@@ -140,10 +140,10 @@ class TDENFTSMCGains(_NFTSMGains):
         A gain is outside its range (the message names it).
     """
 
-    k: float = 507.0
+    k: float = 441.0
     eta: float = 1.0
-    m_bar: Vec3Like | None = 0.00616
-    filter_hz: float = 77.5
+    m_bar: Vec3Like | None = 0.00614
+    filter_hz: float = 58.4
     switching: Switching = field(default_factory=lambda: Switching.tanh(1e-3))
     e2_switching: Switching | None = None
 

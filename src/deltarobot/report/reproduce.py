@@ -24,6 +24,10 @@ from .tables import (
     precision_claims,
 )
 
+#: the drive as a servo engineer sets it up: a notch at the gear's mode, delay and gear
+#: compensation (the rows of the controllers beyond the thesis, docs/controllers.md)
+SERVO = "thesis-circle-drive-compensated"
+
 #: (label, scenario, controller, plant) of every run the reproduction makes; the drive rows
 #: (docs/drive.md) leave the thesis's ideal world: a 1 kHz drive with one cycle of delay,
 #: a motor encoder behind a gear, an unknown 0.3 kg payload
@@ -42,6 +46,11 @@ RUNS: tuple[tuple[str, str, str, PlantKind], ...] = (
     ),
     ("csmc (tuned), maxon drive, precision gear", "thesis-circle-drive", "csmc", PlantKind.RIGID),
     ("anftsmc (tuned), MuJoCo plant", "thesis-circle", "anftsmc", PlantKind.MUJOCO),
+    *(
+        (f"{name}, compensated drive", SERVO, name, PlantKind.RIGID)
+        for name in ("dob-csmc", "dob-anftsmc", "tde-nftsmc", "super-twisting", "tv-nftsmc")
+    ),
+    ("dob-csmc, compensated drive, MuJoCo plant", SERVO, "dob-csmc", PlantKind.MUJOCO),
 )
 
 
@@ -143,6 +152,17 @@ def reproduce(
         "scales with disturbance / (M k), and η = 1.3 rad/s² is far below the disturbance's "
         "≈ 7 rad/s² at the joints. Table 5.2's CSMC gains, rescaled like the inertias, are "
         "stable but weak. See docs/thesis-readings.md.",
+        "",
+    ]
+    lines += [
+        "## Beyond the thesis, on the real drive",
+        "",
+        f"The rows `… compensated drive` run `{SERVO}`: `thesis-circle-drive` with a notch "
+        "filter at the gear's 127 Hz mode, the controller aligning its reference with its "
+        "delayed measurement and taking the gear's expected deflection off the motor "
+        "encoder's reading, and the controllers beyond the thesis with their sets tuned on "
+        "the drive (docs/controllers.md: the tuning, the fronts, the Monte Carlo study and "
+        "why the targets of 0.1 mrad and 0.05 mm are out of this drive's reach).",
         "",
     ]
     lines += [f"- {line}" for line in skipped]
