@@ -1,0 +1,177 @@
+"""``deltarobot cycle``: the time-optimal pick-and-place cycle of a robot on its drive.
+
+Plans the 25/305/25 mm gate there and back with TOPP-RA under the drive's torque and
+speed limits (docs/cycle.md), compares the classic motion laws under the same limits,
+optionally tracks the plan in closed loop with controllers on the drive, and writes
+``cycle.json``, ``plan.csv`` and ``report.md`` (and a run folder per controller).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+from typing import Any
+
+from .. import presets
+from ..drive import DRIVE_NAMES, drive_preset
+from ..errors import InvalidInputError
+from ._args import (
+    add_command,
+    finite_float,
+    int_at_least,
+    nonnegative_float,
+    positive_float,
+)
+
+#: the drive each robot preset runs on by default
+DEFAULT_DRIVES = {"thesis": "maxon-re40-precision", "autonox-rl5-1450": "am8063-planetary"}
+
+
+def register(subparsers: Any) -> None:
+    """Add the ``cycle`` sub-command."""
+    p = add_command(subparsers, "cycle", run_cycle)
+    p.add_argument(
+        "--preset", choices=presets.NAMES, default="thesis", help="robot (default thesis)"
+    )
+    p.add_argument(
+        "--drive",
+        choices=DRIVE_NAMES,
+        help="drive preset (default: maxon-re40-precision for thesis, am8063-planetary for "
+        "autonox-rl5-1450)",
+    )
+    p.add_argument("--out", metavar="DIR", required=True, help="output folder")
+    p.add_argument("--payload", type=nonnegative_float, default=0.1, help="kg (default 0.1)")
+    p.add_argument(
+        "--center",
+        type=finite_float,
+        nargs=3,
+        metavar=("X", "Y", "Z"),
+        help="gate centre between pick and place [m] (default: mid-height of the largest "
+        "usable cylinder, on the axis)",
+    )
+    p.add_argument("--height", type=positive_float, default=0.025, help="m (default 0.025)")
+    p.add_argument("--width", type=positive_float, default=0.305, help="m (default 0.305)")
+    p.add_argument(
+        "--heading",
+        type=finite_float,
+        default=0.0,
+        help="direction in the XY plane [deg] (default 0)",
+    )
+    p.add_argument(
+        "--blend", type=positive_float, help="corner blend distance [m] (default: the height)"
+    )
+    p.add_argument(
+        "--dwell",
+        type=nonnegative_float,
+        default=0.0,
+        help="rest at pick and place [s] (default 0)",
+    )
+    p.add_argument(
+        "--speed-limit", type=positive_float, help="link rate limit [rad/s] (default: the drive's)"
+    )
+    p.add_argument(
+        "--grid",
+        type=int_at_least(20),
+        default=4000,
+        help="TOPP-RA intervals per move (default 4000)",
+    )
+    p.add_argument(
+        "--dt", type=positive_float, default=1e-4, help="plan.csv step [s] (default 1e-4)"
+    )
+    p.add_argument(
+        "--closed-loop",
+        metavar="C1,C2",
+        default="",
+        help="track the plan with these controllers on the drive (e.g. csmc,anftsmc,"
+        "computed-torque); one run folder each under OUT/closed-loop",
+    )
+    p.add_argument(
+        "--settle-dwell",
+        type=positive_float,
+        default=0.15,
+        help="closed loop: rest at pick and place in which settling is measured [s] (default 0.15)",
+    )
+    p.add_argument(
+        "--cycles", type=int_at_least(1), default=3, help="closed loop: cycles to run (default 3)"
+    )
+
+
+def _joints(row: dict[str, Any]) -> str:
+    """``torque: joints 2, 3`` for a segment's binding limits."""
+    parts = [f"{k} {', '.join(map(str, j))}" for k, j in row["binding_joints"].items()]
+    return "; ".join(parts) or "no limit"
+
+
+def run_cycle(args: argparse.Namespace) -> int:
+    """time-optimal pick-and-place cycle on the robot's drive (TOPP-RA)
+
+    The 25/305/25 mm gate (heights, span, place and direction as options) from the pick to
+    the place point and back, planned time-optimally under the drive's peak torque
+    (through the gear, with the rotor's reflected inertia) and speed, the payload on the
+    platform. Prints the cycle time, picks per minute and the binding limit per segment,
+    the classic laws under the same limits, and writes cycle.json, plan.csv, report.md.
+    """
+    from ..cycle import baselines, plan_cycle, write_outputs
+
+    robot = presets.get(args.preset)
+    name = args.drive or DEFAULT_DRIVES.get(args.preset)
+    if name is None:
+        raise InvalidInputError(
+            f"robot {args.preset!r} has no default drive; choose one with --drive "
+            f"({', '.join(n for n in DRIVE_NAMES if n != 'ideal')})"
+        )
+    try:
+        plan = plan_cycle(
+            robot,
+            drive_preset(name),
+            payload=args.payload,
+            center=args.center,
+            height=args.height,
+            width=args.width,
+            heading=math.radians(args.heading),
+            blend=args.blend,
+            dwell=args.dwell,
+            speed_limit=args.speed_limit,
+            grid=args.grid,
+        )
+    except (ValueError, RuntimeError) as exc:
+        raise InvalidInputError(str(exc)) from exc
+    base = baselines(tuple(m.path for m in plan.moves))  # type: ignore[arg-type]
+    data = write_outputs(plan, args.out, robot.name, base, dt=args.dt)
+    print(
+        f"deltarobot cycle: {robot.name} on {name}, payload {args.payload:g} kg, gate "
+        f"{1e3 * args.height:g}/{1e3 * args.width:g}/{1e3 * args.height:g} mm"
+    )
+    print(
+        f"cycle time {data['cycle_time_s']:.4f} s  ({data['picks_per_minute']:.1f} picks per "
+        f"minute); moves {data['move_times_s'][0]:.4f} s + {data['move_times_s'][1]:.4f} s, "
+        f"dwell 2 x {data['dwell_s']:g} s"
+    )
+    print(
+        f"limits: link torque {data['torque_limit_Nm'][0]:.4g} N m, link rate "
+        f"{data['speed_limit_rad_s'][0]:.4g} rad/s"
+    )
+    for r in data["segments"]:
+        print(
+            f"  {r['move']:<14} {r['segment']:<7} {r['time_s']:.4f} s  {r['binding_constraint']}"
+            f" (joints: {_joints(r)}; {100 * r['active_share']:.0f} % of it on a limit)"
+        )
+    for b in base:
+        print(
+            f"  baseline {b['law']:<22} {b['cycle_time_s']:.4f} s  {b['picks_per_minute']:.1f}/min"
+        )
+    controllers = [c.strip() for c in args.closed_loop.split(",") if c.strip()]
+    if controllers:
+        from ..cycle.closed_loop import closed_loop_table, track_cycle
+
+        rows = track_cycle(
+            plan,
+            controllers,
+            Path(args.out) / "closed-loop",
+            dwell=args.settle_dwell,
+            cycles=args.cycles,
+        )
+        print(closed_loop_table(rows))
+    print(f"wrote {Path(args.out) / 'cycle.json'}, plan.csv, report.md")
+    return 0

@@ -1,0 +1,49 @@
+"""``deltarobot cycle``: what it writes and prints, for the thesis robot and the RL5."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from deltarobot.cli import main
+from deltarobot.cycle import PLAN_COLUMNS
+from deltarobot.run_folder import read_table
+
+
+@pytest.mark.parametrize(
+    ("preset", "drive"),
+    [("thesis", "maxon-re40-precision"), ("autonox-rl5-1450", "am8063-planetary")],
+)
+def test_cycle_writes_json_csv_and_report(tmp_path, capsys, preset, drive):
+    out = tmp_path / preset
+    assert (
+        main(["cycle", "--preset", preset, "--out", str(out), "--grid", "600", "--dt", "1e-3"]) == 0
+    )
+    text = capsys.readouterr().out
+    assert "picks per minute" in text and drive in text
+    data = json.loads((out / "cycle.json").read_text())
+    assert data["drive"] == drive and data["payload_kg"] == 0.1
+    assert data["picks_per_minute"] == pytest.approx(60.0 / data["cycle_time_s"])
+    assert data["cycle_time_s"] == pytest.approx(sum(data["move_times_s"]))
+    assert len(data["torque_limit_Nm"]) == 3 and len(data["speed_limit_rad_s"]) == 3
+    kinds = {"torque", "speed", "torque + speed", "speed + torque", "none"}
+    assert set(data["binding_constraint"].values()) <= kinds
+    assert len(data["segments"]) == 6
+    assert sum(r["time_s"] for r in data["segments"]) == pytest.approx(data["cycle_time_s"])
+    table = read_table(out / "plan.csv")
+    assert tuple(table) == PLAN_COLUMNS
+    assert table["t"][-1] == pytest.approx(data["cycle_time_s"])
+    tau = np.column_stack([table[f"tau{j}"] for j in (1, 2, 3)])
+    assert np.abs(tau).max() <= 1.01 * data["torque_limit_Nm"][0]
+    assert "Cycle time" in (out / "report.md").read_text()
+
+
+def test_cycle_refuses_bad_input(tmp_path, capsys):
+    assert main(["cycle", "--out", str(tmp_path), "--center", "0", "0", "-2"]) == 2
+    assert "the gate from" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["cycle", "--out", str(tmp_path), "--payload", "-1"])
+    assert main(["cycle", "--preset", "clavel1991", "--out", str(tmp_path)]) == 2
+    assert "--drive" in capsys.readouterr().err
