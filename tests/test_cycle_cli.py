@@ -47,3 +47,17 @@ def test_cycle_refuses_bad_input(tmp_path, capsys):
         main(["cycle", "--out", str(tmp_path), "--payload", "-1"])
     assert main(["cycle", "--preset", "clavel1991", "--out", str(tmp_path)]) == 2
     assert "--drive" in capsys.readouterr().err
+
+
+def test_cycle_closed_loop_writes_a_run_folder_per_controller(tmp_path, capsys):
+    args = ["cycle", "--out", str(tmp_path), "--grid", "300", "--dt", "1e-3"]
+    assert main([*args, "--closed-loop", "csmc", "--cycles", "1"]) == 0
+    text = capsys.readouterr().out
+    assert "| csmc | drive |" in text and "thermally sustainable" in text
+    folder = tmp_path / "closed-loop"
+    assert (folder / "csmc" / "timeseries.csv").exists()
+    rows = json.loads((folder / "closed_loop.json").read_text())["runs"]
+    assert rows[0]["controller"] == "csmc" and rows[0]["continuous_current_A"] > 0
+    data = json.loads((tmp_path / "cycle.json").read_text())
+    assert 0 < data["thermal"]["sustainable_torque_share"] < 1
+    assert main([*args, "--closed-loop", "csmc:k"]) == 2

@@ -19,6 +19,7 @@ from ..errors import InvalidInputError
 from ._args import (
     add_command,
     finite_float,
+    float_within,
     int_at_least,
     nonnegative_float,
     positive_float,
@@ -80,11 +81,23 @@ def register(subparsers: Any) -> None:
         "--dt", type=positive_float, default=1e-4, help="plan.csv step [s] (default 1e-4)"
     )
     p.add_argument(
+        "--torque-share",
+        type=float_within(0.01, 1.0),
+        default=1.0,
+        help="share of the peak torque the plan may use, the rest left to feedback (default 1)",
+    )
+    p.add_argument(
         "--closed-loop",
         metavar="C1,C2",
         default="",
         help="track the plan with these controllers on the drive (e.g. csmc,anftsmc,"
-        "computed-torque); one run folder each under OUT/closed-loop",
+        "computed-torque,computed-torque:kp=40000:kd=400); one run folder each under "
+        "OUT/closed-loop",
+    )
+    p.add_argument(
+        "--torque-mode",
+        action="store_true",
+        help="closed loop: also run each controller in torque mode (no gear, no encoder)",
     )
     p.add_argument(
         "--settle-dwell",
@@ -112,7 +125,12 @@ def run_cycle(args: argparse.Namespace) -> int:
     platform. Prints the cycle time, picks per minute and the binding limit per segment,
     the classic laws under the same limits, and writes cycle.json, plan.csv, report.md.
     """
-    from ..cycle import baselines, plan_cycle, write_outputs
+    from .._atomic import write_text
+    from ..cycle import baselines, default_center, plan_cycle, write_outputs
+    from ..cycle.closed_loop import parse_controller
+    from ..cycle.outputs import report
+    from ..cycle.thermal import sustainable_share
+    from ..run_folder import write_json
 
     robot = presets.get(args.preset)
     name = args.drive or DEFAULT_DRIVES.get(args.preset)
@@ -121,20 +139,24 @@ def run_cycle(args: argparse.Namespace) -> int:
             f"robot {args.preset!r} has no default drive; choose one with --drive "
             f"({', '.join(n for n in DRIVE_NAMES if n != 'ideal')})"
         )
+    kwargs: dict[str, Any] = {
+        "robot": robot,
+        "drive": drive_preset(name),
+        "payload": args.payload,
+        "center": args.center if args.center else default_center(robot),
+        "height": args.height,
+        "width": args.width,
+        "heading": math.radians(args.heading),
+        "blend": args.blend,
+        "dwell": args.dwell,
+        "speed_limit": args.speed_limit,
+        "grid": args.grid,
+    }
+    controllers = [c.strip() for c in args.closed_loop.split(",") if c.strip()]
     try:
-        plan = plan_cycle(
-            robot,
-            drive_preset(name),
-            payload=args.payload,
-            center=args.center,
-            height=args.height,
-            width=args.width,
-            heading=math.radians(args.heading),
-            blend=args.blend,
-            dwell=args.dwell,
-            speed_limit=args.speed_limit,
-            grid=args.grid,
-        )
+        for spec in controllers:  # before any work
+            parse_controller(spec)
+        plan = plan_cycle(**kwargs, torque_share=args.torque_share)
     except (ValueError, RuntimeError) as exc:
         raise InvalidInputError(str(exc)) from exc
     base = baselines(tuple(m.path for m in plan.moves))  # type: ignore[arg-type]
@@ -161,17 +183,48 @@ def run_cycle(args: argparse.Namespace) -> int:
         print(
             f"  baseline {b['law']:<22} {b['cycle_time_s']:.4f} s  {b['picks_per_minute']:.1f}/min"
         )
-    controllers = [c.strip() for c in args.closed_loop.split(",") if c.strip()]
-    if controllers:
-        from ..cycle.closed_loop import closed_loop_table, track_cycle
-
-        rows = track_cycle(
-            plan,
-            controllers,
-            Path(args.out) / "closed-loop",
-            dwell=args.settle_dwell,
-            cycles=args.cycles,
+    th = data["thermal"]
+    print(
+        f"RMS current {max(th['rms_current_A']):.2f} A, rating "
+        f"{th['continuous_current_A']:.2f} A: "
+        + ("sustainable" if th["sustainable"] else "not sustainable back to back")
+    )
+    if not th["sustainable"]:
+        share, cool = sustainable_share(
+            lambda x: plan_cycle(**dict(kwargs, torque_share=x, grid=min(args.grid, 1000))),
+            tol=0.01,
         )
+        th["sustainable_torque_share"] = share
+        th["sustainable_share_cycle_time_s"] = cool.cycle_time
+        th["sustainable_share_picks_per_minute"] = cool.picks_per_minute
+        write_json(Path(args.out) / "cycle.json", data)
+        write_text(Path(args.out) / "report.md", report(data))
+        print(
+            f"thermally sustainable back to back: {cool.cycle_time:.4f} s "
+            f"({cool.picks_per_minute:.1f} picks per minute) with {100 * share:.1f} % of the "
+            f"peak torque, or {th['sustainable_cycle_time_s']:.3f} s with rests at full torque"
+        )
+    if controllers:
+        from ..cycle.closed_loop import closed_loop_table, track_cycle, write_closed_loop
+
+        folder = Path(args.out) / "closed-loop"
+        modes = (False, True) if args.torque_mode else (False,)
+        try:
+            rows = [
+                row
+                for mode in modes
+                for row in track_cycle(
+                    plan,
+                    controllers,
+                    folder,
+                    dwell=args.settle_dwell,
+                    cycles=args.cycles,
+                    torque_mode=mode,
+                )
+            ]
+        except ValueError as exc:
+            raise InvalidInputError(str(exc)) from exc
+        write_closed_loop(folder, rows)
         print(closed_loop_table(rows))
     print(f"wrote {Path(args.out) / 'cycle.json'}, plan.csv, report.md")
     return 0

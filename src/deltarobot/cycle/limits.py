@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .._validate import positive
+from .._validate import positive, real
 from ..drive import Drive
 
 
@@ -35,7 +35,8 @@ class DriveLimits:
     reflected_inertia : float
         ``N² J_m`` [kg m²].
     motor_torque_limit : float
-        ``N k_t i_peak`` [N m], the motor torque at the peak current referred to the link.
+        ``N k_t i_peak`` [N m], the motor torque at the peak current referred to the link
+        (times the ``torque_share`` the plan may use).
     coulomb, viscous : float
         The motor's friction referred to the link, ``N F_c`` [N m] and ``N² b_m`` [N m s/rad].
     speed_limit : float
@@ -44,6 +45,8 @@ class DriveLimits:
         ``k_t`` [N m/A], motor side.
     continuous_current, peak_current : float
         [A].
+    torque_share : float
+        Share of the peak torque the plan may use [-].
     """
 
     preset: str
@@ -57,6 +60,7 @@ class DriveLimits:
     torque_constant: float
     continuous_current: float
     peak_current: float
+    torque_share: float = 1.0
 
     @property
     def torque_limit(self) -> float:
@@ -82,7 +86,9 @@ class DriveLimits:
         }
 
 
-def drive_limits(drive: Drive, *, speed_limit: float | None = None) -> DriveLimits:
+def drive_limits(
+    drive: Drive, *, speed_limit: float | None = None, torque_share: float = 1.0
+) -> DriveLimits:
     """The :class:`DriveLimits` of ``drive`` (module docs).
 
     Parameters
@@ -91,12 +97,16 @@ def drive_limits(drive: Drive, *, speed_limit: float | None = None) -> DriveLimi
         A real drive (not ``ideal``, which has no limits to plan against).
     speed_limit : float, optional
         Link rate limit [rad/s] in place of the bus-voltage one.
+    torque_share : float
+        Share of the peak torque the plan may use, in (0, 1]: the rest is left to the
+        feedback of the controller that tracks it (the speed limit stays the one at the
+        peak current).
 
     Raises
     ------
     ValueError
         ``drive`` is ideal or not a Drive, the bus cannot drive the peak current even at
-        rest, or ``speed_limit`` is not a finite number > 0.
+        rest, ``speed_limit`` is not a finite number > 0 or ``torque_share`` not in (0, 1].
     """
     if not isinstance(drive, Drive):
         raise ValueError(f"drive must be a deltarobot Drive, got {drive!r}")
@@ -116,16 +126,18 @@ def drive_limits(drive: Drive, *, speed_limit: float | None = None) -> DriveLimi
         rate = headroom / (drive.back_emf_constant * n)
     else:
         rate = positive(speed_limit, "speed_limit", unit="rad/s")
+    share = real(torque_share, "torque_share", low=0.0, high=1.0, low_open=True)
     return DriveLimits(
         preset=drive.preset,
         ratio=n,
         efficiency=drive.efficiency,
         reflected_inertia=drive.reflected_inertia,
-        motor_torque_limit=n * drive.torque_constant * drive.peak_current,
+        motor_torque_limit=share * n * drive.torque_constant * drive.peak_current,
         coulomb=n * drive.motor_coulomb,
         viscous=n * n * drive.motor_viscous,
         speed_limit=rate,
         torque_constant=drive.torque_constant,
         continuous_current=drive.continuous_current,
         peak_current=drive.peak_current,
+        torque_share=share,
     )

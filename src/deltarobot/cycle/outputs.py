@@ -17,6 +17,7 @@ import numpy as np
 from .._atomic import write_text
 from ..run_folder import write_json, write_table
 from .plan import CyclePlan
+from .thermal import thermal
 
 #: the columns of plan.csv, in order
 PLAN_COLUMNS = (
@@ -60,6 +61,7 @@ def summary(
             f"{r['move']} {r['segment']}": r["binding_constraint"] for r in segs
         },
         "segments": segs,
+        "torque_share": lim.torque_share,
         "torque_limit_Nm": [lim.torque_limit] * 3,
         "speed_limit_rad_s": [lim.speed_limit] * 3,
         "limits": lim.summary(),
@@ -72,6 +74,7 @@ def summary(
             "pick_m": gate.start.tolist(),
             "place_m": gate.end.tolist(),
         },
+        "thermal": thermal(plan),
         "baselines": baselines or [],
     }
 
@@ -103,6 +106,27 @@ def report(data: dict[str, Any]) -> str:
             f"| {r['move']} | {r['segment']} | {r['time_s']:.4f} | {r['binding_constraint']} | "
             f"{_joint_text(r['binding_joints'])} | {100 * r['active_share']:.0f} % |"
         )
+    th = data["thermal"]
+    lines += [
+        "",
+        f"RMS motor current over the cycle {max(th['rms_current_A']):.2f} A against the "
+        f"continuous rating {th['continuous_current_A']:.2f} A: "
+        + ("sustainable." if th["sustainable"] else "not sustainable back to back; ")
+        + (
+            ""
+            if th["sustainable"] or th["sustainable_dwell_s"] is None
+            else f"a rest of {th['sustainable_dwell_s']:.3f} s at each end makes it so "
+            f"({th['sustainable_cycle_time_s']:.3f} s, "
+            f"{th['sustainable_picks_per_minute']:.0f} picks per minute)."
+        ),
+    ]
+    if "sustainable_torque_share" in th:
+        lines += [
+            "",
+            f"Planned with {100 * th['sustainable_torque_share']:.1f} % of the peak torque, the "
+            f"cycle is sustainable back to back: {th['sustainable_share_cycle_time_s']:.4f} s, "
+            f"{th['sustainable_share_picks_per_minute']:.1f} picks per minute.",
+        ]
     if data["baselines"]:
         lines += [
             "",

@@ -215,6 +215,7 @@ def plan_cycle(
     blend: float | None = None,
     dwell: float = 0.0,
     speed_limit: float | None = None,
+    torque_share: float = 1.0,
     condition_max: float = DEFAULT_CONDITION_MAX,
     grid: int = 4000,
 ) -> CyclePlan:
@@ -235,6 +236,9 @@ def plan_cycle(
         Rest at the pick and at the place point [s], >= 0.
     speed_limit : float, optional
         Link rate limit [rad/s] in place of the drive's bus-voltage one.
+    torque_share : float
+        Share of the drive's peak torque the plan may use, in (0, 1] (the rest is the
+        tracking controller's headroom).
     condition_max : float
         The usable workspace: condition number of ``J`` at most this.
     grid : int
@@ -249,7 +253,7 @@ def plan_cycle(
     if not isinstance(robot, DeltaRobot):
         raise ValueError(f"robot must be a DeltaRobot, got {robot!r}")
     carried = with_payload(robot, payload)
-    limits = drive_limits(drive, speed_limit=speed_limit)
+    limits = drive_limits(drive, speed_limit=speed_limit, torque_share=torque_share)
     c = default_center(robot) if center is None else tuple(np.asarray(center, dtype=float))
     gate = Gate(c, height, width, heading, blend)
     moves = []
