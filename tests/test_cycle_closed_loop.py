@@ -66,6 +66,8 @@ def test_fast_computed_torque_settles_the_place_point_in_torque_mode(plan, tmp_p
     assert row["settled_cycle_time_s"] == pytest.approx(
         sum(m.duration for m in plan.moves) + 2 * row["settle_0.1mm_s"]
     )
+    assert row["picks_per_minute_0.1mm"] == pytest.approx(60.0 / row["settled_cycle_time_s"])
+    assert row["picks_per_minute_0.05mm"] <= row["picks_per_minute_0.1mm"]
     assert (tmp_path / "computed-torque_kp-40000_kd-400-torque-mode" / "metrics.json").exists()
     assert "computed-torque" in closed_loop_table(rows)
 

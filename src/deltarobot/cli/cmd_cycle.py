@@ -13,6 +13,8 @@ import math
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .. import presets
 from ..drive import DRIVE_NAMES, drive_preset
 from ..errors import InvalidInputError
@@ -87,6 +89,18 @@ def register(subparsers: Any) -> None:
         help="share of the peak torque the plan may use, the rest left to feedback (default 1)",
     )
     p.add_argument(
+        "--maps",
+        action="store_true",
+        help="also map the cycle time over gate centres (x, 0, z) and against the payload "
+        "(cycle_map.png, cycle_payload.png; some 60 plans)",
+    )
+    p.add_argument(
+        "--payloads",
+        default="0,0.1,0.5,1,2,3",
+        metavar="M1,M2",
+        help="with --maps: the payloads of the curve [kg] (default 0,0.1,0.5,1,2,3)",
+    )
+    p.add_argument(
         "--closed-loop",
         metavar="C1,C2",
         default="",
@@ -114,6 +128,46 @@ def _joints(row: dict[str, Any]) -> str:
     """``torque: joints 2, 3`` for a segment's binding limits."""
     parts = [f"{k} {', '.join(map(str, j))}" for k, j in row["binding_joints"].items()]
     return "; ".join(parts) or "no limit"
+
+
+def _maps(args: argparse.Namespace, kwargs: dict[str, Any], data: dict[str, Any]) -> None:
+    """--maps: the workspace map and the payload curve, figures and cycle.json's ``maps``."""
+    from ..cycle.maps import payload_curve, workspace_map
+    from ..report.cycle_figures import map_figure, payload_figure
+    from ..run_folder import write_json
+
+    try:
+        payloads = [float(v) for v in args.payloads.split(",") if v.strip()]
+    except ValueError:
+        raise InvalidInputError(f"--payloads must be numbers [kg], got {args.payloads!r}") from None
+    robot, drive, out = kwargs["robot"], kwargs["drive"], Path(args.out)
+    name = f"{robot.name} on {drive.preset}"
+    grid = min(args.grid, 600)
+    cmap = workspace_map(robot, drive, payload=args.payload, heading=kwargs["heading"], grid=grid)
+    try:
+        curve = payload_curve(robot, drive, payloads, center=kwargs["center"], grid=grid)
+    except (ValueError, RuntimeError) as exc:
+        raise InvalidInputError(str(exc)) from exc
+    map_figure(cmap, out / "cycle_map.png", f"{name}, {args.payload:g} kg")
+    payload_figure(curve, out / "cycle_payload.png", name)
+    data["maps"] = {
+        "x_m": cmap["x"].tolist(),
+        "z_m": cmap["z"].tolist(),
+        "cycle_time_s": cmap["cycle_time"].tolist(),
+        "payload_curve": curve,
+    }
+    write_json(out / "cycle.json", data)
+    best = np.nanargmin(cmap["cycle_time"])
+    i, j = np.unravel_index(best, cmap["cycle_time"].shape)
+    print(
+        f"fastest gate centre on the map: x = {cmap['x'][j]:.3f} m, z = {cmap['z'][i]:.3f} m, "
+        f"{cmap['cycle_time'][i, j]:.4f} s"
+    )
+    for r in curve:
+        print(
+            f"  payload {r['payload_kg']:g} kg: {r['cycle_time_s']:.4f} s, "
+            f"{r['picks_per_minute']:.1f} picks/min"
+        )
 
 
 def run_cycle(args: argparse.Namespace) -> int:
@@ -204,6 +258,11 @@ def run_cycle(args: argparse.Namespace) -> int:
             f"({cool.picks_per_minute:.1f} picks per minute) with {100 * share:.1f} % of the "
             f"peak torque, or {th['sustainable_cycle_time_s']:.3f} s with rests at full torque"
         )
+    from ..report.cycle_figures import plan_figure
+
+    plan_figure(plan, Path(args.out) / "cycle_plan.png")
+    if args.maps:
+        _maps(args, kwargs, data)
     if controllers:
         from ..cycle.closed_loop import closed_loop_table, track_cycle, write_closed_loop
 

@@ -13,8 +13,10 @@ Measured over the last cycle (:func:`cycle_metrics`): the path error along the t
 the settling time at the place point to 0.1 mm and 0.05 mm (the time after the plan
 arrives from which the platform stays within the tolerance of the place point until
 the dwell ends; ``None`` if it does not settle in the dwell), the residual vibration (the
-largest distance from the place point in the last half of the dwell) and the RMS motor
-current over the cycle against the continuous rating.
+largest distance from the place point in the last half of the dwell), the RMS motor
+current over the cycle against the continuous rating, and the picks per minute of the
+moves with a rest of the settling time at each end, per tolerance (settling at the pick
+point taken as long as at the place point).
 """
 
 from __future__ import annotations
@@ -160,9 +162,13 @@ def cycle_metrics(result: Any, plan: CyclePlan) -> dict[str, Any]:
         out["rms_current_A"] = rms.tolist()
         out["continuous_current_A"] = plan.limits.continuous_current
         out["thermally_sustainable"] = bool(rms.max() <= plan.limits.continuous_current)
-    settle = out[f"settle_{TOLERANCES[0] * 1e3:g}mm_s"]
     moves = sum(m.duration for m in plan.moves)
-    out["settled_cycle_time_s"] = None if settle is None else moves + 2.0 * settle
+    for tol in TOLERANCES:  # picks per minute against the placing precision
+        settle = out[f"settle_{tol * 1e3:g}mm_s"]
+        cycle = None if settle is None else moves + 2.0 * settle
+        out[f"picks_per_minute_{tol * 1e3:g}mm"] = None if cycle is None else 60.0 / cycle
+        if tol == TOLERANCES[0]:
+            out["settled_cycle_time_s"] = cycle
     return out
 
 
