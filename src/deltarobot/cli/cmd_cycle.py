@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from .. import presets
+from ..cycle.gate import ADEPT_HEIGHT, ADEPT_WIDTH
 from ..drive import DRIVE_NAMES, drive_preset
 from ..errors import InvalidInputError
 from ._args import (
@@ -53,26 +54,16 @@ def register(subparsers: Any) -> None:
         help="gate centre between pick and place [m] (default: mid-height of the largest "
         "usable cylinder, on the axis)",
     )
-    p.add_argument("--height", type=positive_float, default=0.025, help="m (default 0.025)")
-    p.add_argument("--width", type=positive_float, default=0.305, help="m (default 0.305)")
-    p.add_argument(
-        "--heading",
-        type=finite_float,
-        default=0.0,
-        help="direction in the XY plane [deg] (default 0)",
-    )
-    p.add_argument(
-        "--blend", type=positive_float, help="corner blend distance [m] (default: the height)"
-    )
-    p.add_argument(
-        "--dwell",
-        type=nonnegative_float,
-        default=0.0,
-        help="rest at pick and place [s] (default 0)",
-    )
-    p.add_argument(
-        "--speed-limit", type=positive_float, help="link rate limit [rad/s] (default: the drive's)"
-    )
+    for flag, convert, default, text in (
+        ("--height", positive_float, ADEPT_HEIGHT, "rise above pick and place [m]"),
+        ("--width", positive_float, ADEPT_WIDTH, "pick to place [m]"),
+        ("--heading", finite_float, 0.0, "direction in the XY plane [deg]"),
+        ("--blend", positive_float, None, "corner blend distance [m] (default: the height)"),
+        ("--dwell", nonnegative_float, 0.0, "rest at pick and place [s]"),
+        ("--speed-limit", positive_float, None, "link rate limit [rad/s] (default: the drive's)"),
+    ):
+        shown = "" if default is None else f" (default {default:g})"
+        p.add_argument(flag, type=convert, default=default, help=text + shown)
     p.add_argument(
         "--grid",
         type=int_at_least(20),
