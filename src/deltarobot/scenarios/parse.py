@@ -23,6 +23,8 @@ docs/scenarios.md and the built-in files for examples):
     [sensor]       noise_q [rad], noise_dq [rad/s], counts_per_rev, delay [s], seed
     [friction]     the plant's joint friction (deltarobot.dynamics.Friction fields), which
                    the controller's model does not know
+    [shaping]      kind = "zv" | "zvd"; frequency [Hz]; damping: the reference shaped
+                   against that mode (deltarobot.shaping)
     [drive]        preset = one of deltarobot.DRIVE_NAMES ("ideal", torque mode, by
                    default); any Drive field overrides the preset; another name is a
                    label of your own and then needs every field (needs mode = "sampled")
@@ -48,6 +50,7 @@ from ..dynamics.friction import Friction
 from ..errors import ScenarioError
 from ..robot import DeltaRobot
 from ..run_folder import inf_from_text
+from ..shaping import InputShaper
 from .builtin import read_scenario_text
 from .controllers import build_controller
 from .enums import ControllerModel, ControlMode, DelayCompensation, PlantKind
@@ -68,6 +71,7 @@ TOP_LEVEL_KEYS = frozenset(
         "sensor",
         "simulation",
         "friction",
+        "shaping",
         "drive",
     }
 )
@@ -139,6 +143,22 @@ def _get_number(table: dict[str, Any], key: str, default: float, where: str) -> 
     if not is_real(value):
         raise ScenarioError(f"{where}.{key} must be a number, got {value!r}")
     return float(value)
+
+
+def _shaper(table: dict[str, Any]) -> InputShaper | None:
+    """The ``[shaping]`` table (``kind``, ``frequency`` [Hz], ``damping``), None if absent."""
+    if not table:
+        return None
+    if "frequency" not in table:
+        raise ScenarioError("[shaping] needs frequency [Hz], the mode the shaper cancels")
+    try:
+        return InputShaper(
+            table.get("kind", "zv"),
+            _get_number(table, "frequency", 1.0, "shaping"),
+            _get_number(table, "damping", 0.0, "shaping"),
+        )
+    except ValueError as exc:
+        raise ScenarioError(str(exc)) from None
 
 
 def _flag(table: dict[str, Any], key: str, where: str) -> bool:
@@ -235,6 +255,7 @@ def _from_dict(data: dict[str, Any]) -> Scenario:
     sensor = _table(data, "sensor", {f.name for f in dataclasses.fields(Sensor)})
     sim = _table(data, "simulation", {"duration", "dt", "torque_limit", "initial_error"})
     friction = _table(data, "friction", {f.name for f in dataclasses.fields(Friction)})
+    shaping = _table(data, "shaping", {"kind", "frequency", "damping"})
     return Scenario(
         name=_text(data, "name", "custom"),
         description=_text(data, "description", ""),
@@ -262,6 +283,7 @@ def _from_dict(data: dict[str, Any]) -> Scenario:
         sensor=Sensor(**sensor),
         drive=_drive(data),
         friction=Friction(**friction) if friction else None,
+        shaping=_shaper(shaping),
         initial_error=_vector(
             sim.get("initial_error", (0.0, 0.0, 0.0)), "simulation.initial_error"
         ),

@@ -15,6 +15,7 @@ from ..drive.model import Drive
 from ..dynamics.friction import Friction
 from ..errors import ScenarioError
 from ..robot import DeltaRobot
+from ..shaping import InputShaper
 from ..timing import Timing
 from ..trajectories import Trajectory
 from .controllers import build_controller
@@ -90,6 +91,7 @@ class Scenario:
     control_period: float = 1e-3
     delay_compensation: DelayCompensation = DelayCompensation.NONE
     gear_compensation: bool = False
+    shaping: InputShaper | None = None
     duration: float = 10.0
     dt: float = 1e-3
     disturbance: ThesisDisturbance | None = field(default_factory=ThesisDisturbance)
@@ -270,6 +272,7 @@ _ENUM_FIELDS: tuple[tuple[str, type[Enum], str], ...] = (
 _RECORD_FIELDS: tuple[tuple[str, type, bool], ...] = (
     ("robot", DeltaRobot, False),
     ("sensor", Sensor, False),
+    ("shaping", InputShaper, True),
     ("mismatch", ModelMismatch, False),
     ("disturbance", ThesisDisturbance, True),
     ("payload", PayloadSquareWave, True),

@@ -74,6 +74,9 @@ def scenario_to_dict(sc: Any) -> dict[str, Any]:
         out["payload"] = dataclasses.asdict(sc.payload)
     if sc.friction is not None:
         out["friction"] = plain(dataclasses.asdict(sc.friction))
+    if sc.shaping is not None:
+        sh = sc.shaping
+        out["shaping"] = {"kind": sh.kind.value, "frequency": sh.frequency, "damping": sh.damping}
     if not sc.drive.ideal:  # every field: the file runs the same drive if a preset changes
         out["drive"] = dataclasses.asdict(sc.drive)
     return out

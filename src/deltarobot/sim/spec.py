@@ -35,6 +35,7 @@ from ..kinematics import DIRECT_SINGULARITY_TOL
 from ..references import JointReference, joint_reference
 from ..robot import DeltaRobot
 from ..scenarios import ControllerModel, DelayCompensation, PlantKind, Scenario
+from ..shaping import Shaped
 from ..timing import Timing
 from ..trajectories import Trajectory
 from . import records as R
@@ -77,7 +78,8 @@ def plant_robot(scenario: Scenario) -> DeltaRobot:
 
 
 def half_step_reference(scenario: Scenario) -> JointReference:
-    """Joint reference on the half-step grid ``t = k h / 2``, ``k = 0 … 2N`` (checked).
+    """Joint reference on the half-step grid ``t = k h / 2``, ``k = 0 … 2N`` (checked), of
+    the scenario's trajectory shaped by its ``shaping`` when it has one.
 
     The last few are kept (their arrays are read-only), so the runs of one path — a
     batch, a sweep through ``simulate`` — share one.
@@ -88,7 +90,10 @@ def half_step_reference(scenario: Scenario) -> JointReference:
         The trajectory leaves the workspace.
     """
     timing = scenario.timing
-    key = (scenario.robot, scenario.trajectory, timing.n_steps, timing.step)
+    path = scenario.trajectory
+    if scenario.shaping is not None:
+        path = Shaped(path, scenario.shaping)
+    key = (scenario.robot, path, timing.n_steps, timing.step)
     try:
         hash(key)
     except TypeError:  # a trajectory of the user's that cannot be a key
