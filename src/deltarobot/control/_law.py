@@ -63,7 +63,7 @@ def control_law(
         K.csmc(gains, q, dq, qd, dqd, ddqd, m0, c0, g0, tau_out, s_out)
     elif kind == K.KIND_DOB_CSMC:  # the observer's rate in the law, its f̂ taken off
         K.csmc(gains, q, z[3:6], qd, dqd, ddqd, m0, c0, g0, tau_out, s_out)
-        dob_correct(0, q, z, m0, tau_out)
+        dob_correct(0, z, m0, tau_out)
     elif (
         kind == K.KIND_RNFTSMC
         or kind == K.KIND_ANFTSMC
@@ -76,7 +76,7 @@ def control_law(
             K.KIND_ANFTSMC, gains, t, q, z[12:15], qd, dqd, ddqd, z, m0, c0, g0, tau_out,
             zdot_out, s_out,
         )  # fmt: skip
-        dob_correct(9, q, z, m0, tau_out)
+        dob_correct(9, z, m0, tau_out)
     elif kind == K.KIND_TDE_NFTSMC:
         ok = tde_nftsmc(
             gains, period, q, dq, qd, dqd, ddqd, z, m0, c0, g0, tau_out, zdot_out, s_out

@@ -12,8 +12,10 @@ bandwidth), :data:`TDE_NFTSM` (the NFTSM gains, then M̄ and the estimate's filt
 * TDE: ``[q̇_prev (3), τ_prev (3), Ĥ (3), started]``, advanced once per control period;
 * super-twisting: the integral term ``w`` (3).
 
-The laws write their torque before saturation; :func:`after_saturation` then records
-the saturated torque in the states that need it (the observer's input, TDE's τ_prev).
+The laws write their torque before saturation; the dispatcher
+(:func:`deltarobot.control._law.control_law`) saturates it and then hands the saturated
+torque to the states that need it: :func:`eso_derivative` (the observer's input) and
+:func:`tde_record` (TDE's τ_prev).
 """
 
 from __future__ import annotations
@@ -65,7 +67,7 @@ ST_LAM, ST_K1, ST_K2, ST_K = STA.indices("lam", "k1", "k2", "k")
 
 
 @njit_kernel
-def dob_correct(offset, q, z, m0, tau_out):
+def dob_correct(offset, z, m0, tau_out):
     """Subtract the observer's ``M0 f̂`` from the base law's torque (the commanded
     acceleration less the estimated lumped acceleration ``f̂``)."""
     f0 = z[offset + 6]
@@ -79,8 +81,9 @@ def dob_correct(offset, q, z, m0, tau_out):
 def eso_derivative(offset, omega, q, z, m0, c0, g0, tau, zdot_out):
     """The linear extended state observer of each joint (Han; Gao 2003, bandwidth
     parameterisation ``l = (3ω, 3ω², ω³)``) on the model ``q̈ = M0⁻¹(τ - C0 q̇ - G0) + f``:
-    ``q̂' = q̇̂ + l1 ε``, ``q̇̂' = f̂ + a_nom + l2 ε``, ``f̂' = l3 ε``, ``ε = q - q̂``.
-    Returns False when ``M0`` is not positive definite."""
+    ``q̂' = q̇̂ + l1 ε``, ``q̇̂' = f̂ + a_nom + l2 ε``, ``f̂' = l3 ε``, ``ε = q - q̂``
+    (``a_nom = 0`` for an ``M0`` that is not positive definite, which the controller's
+    models never give)."""
     xv0 = z[offset + 3]
     xv1 = z[offset + 4]
     xv2 = z[offset + 5]
@@ -89,7 +92,7 @@ def eso_derivative(offset, omega, q, z, m0, c0, g0, tau, zdot_out):
         tau[1] - (c0[1, 0] * xv0 + c0[1, 1] * xv1 + c0[1, 2] * xv2) - g0[1],
         tau[2] - (c0[2, 0] * xv0 + c0[2, 1] * xv1 + c0[2, 2] * xv2) - g0[2],
     )
-    ok, a0, a1, a2 = solve3(m0, r[0], r[1], r[2])
+    _, a0, a1, a2 = solve3(m0, r[0], r[1], r[2])
     l1 = 3.0 * omega
     l2 = 3.0 * omega * omega
     l3 = omega * omega * omega
@@ -99,7 +102,6 @@ def eso_derivative(offset, omega, q, z, m0, c0, g0, tau, zdot_out):
         zdot_out[offset + i] = z[offset + 3 + i] + l1 * eps
         zdot_out[offset + 3 + i] = z[offset + 6 + i] + a + l2 * eps
         zdot_out[offset + 6 + i] = l3 * eps
-    return ok
 
 
 @njit_kernel
@@ -107,7 +109,7 @@ def tde_nftsmc(gains, period, q, dq, qd, dqd, ddqd, z, m0, c0, g0, tau_out, zdot
     """TDE with NFTSM (Jin, Lee, Chang & Choi 2009): ``τ = M̄ u + Ĥ``, ``u`` the NFTSM
     acceleration with the switching gain η, ``Ĥ = LPF[τ_prev - M̄ (q̇ - q̇_prev)/T]``
     (the model's ``C0 q̇ + G0`` at the first sample). Ĥ goes into ``zdot_out[6:9]`` for
-    :func:`after_saturation`. Returns False without a control period."""
+    :func:`tde_record`. Returns False without a control period."""
     if not period > 0.0:
         return False
     eta = gains[NF_ETA]

@@ -2,7 +2,7 @@
 
 Every gains class validates in ``__post_init__`` (the message names the gain, the value
 and the allowed range) and flattens itself with :meth:`vector` into the float64 vector
-that the compiled kernel :func:`deltarobot.control._kernels.control_law` reads (layouts
+that the compiled dispatcher :func:`deltarobot.control._law.control_law` reads (layouts
 :data:`~deltarobot.control._kernels.PD`, ``CSMC`` and ``NFTSM``). Variants come from
 :func:`dataclasses.replace`, which validates again. The class defaults are the tuned
 sets; the named sets are in :mod:`deltarobot.control.gain_sets`.
