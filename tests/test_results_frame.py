@@ -221,3 +221,15 @@ def test_a_run_report_off_the_thesis_path_gives_no_verdict(result, tmp_path):
     report = (out / "report.md").read_text()
     assert "Not checked: the thesis's claims are about its circle and figure-8" in report
     assert "holds" not in report
+
+
+def test_controller_states_get_one_panel_per_group_with_its_unit():
+    sc = dataclasses.replace(dr.load_scenario("thesis-circle-drive-compensated"), duration=0.05)
+    fig = dr.simulate(sc).plot("adaptive_estimates")  # DOB-CSMC: the observer's q̂, q̇̂, f̂
+    labels = [a.get_ylabel() for a in fig.axes]
+    assert labels == ["observer q̂ [rad]", "observer q̇̂ [rad/s]", "observer f̂ [rad/s²]"]
+    assert figures.state_groups(("b0_hat_1", "b0_hat_2", "w_1", "started")) == {
+        "b0_hat": [0, 1],
+        "w": [2],
+        "started": [3],
+    }

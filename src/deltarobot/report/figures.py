@@ -225,8 +225,35 @@ def _path_xy(axy: Axes, runs: Sequence[Run], names: Sequence[str]) -> None:
     axy.legend(fontsize=8)
 
 
-def adaptive_estimates(result: Run, *, ax: Axes | None = None) -> Figure:
-    """The controller's internal states (ANFTSMC's b̂) against time.
+#: what a group of controller states is, by the prefix of its names (``b0_hat`` of
+#: ``b0_hat_1``), with its unit
+STATE_GROUPS = {
+    "b0_hat": "adaptive b̂0 [rad/s²]",
+    "b1_hat": "adaptive b̂1 [1/s²]",
+    "b2_hat": "adaptive b̂2 [1/rad]",
+    "q_hat": "observer q̂ [rad]",
+    "dq_hat": "observer q̇̂ [rad/s]",
+    "f_hat": "observer f̂ [rad/s²]",
+    "w": "super-twisting w [rad/s²]",
+    "dq_prev": "TDE q̇ of the last sample [rad/s]",
+    "tau_prev": "TDE τ of the last sample [N m]",
+    "h_hat": "TDE Ĥ [N m]",
+    "e1_0": "initial error e1(0) [rad]",
+    "e2_0": "initial error e2(0) [rad/s]",
+}
+
+
+def state_groups(names: Sequence[str]) -> dict[str, list[int]]:
+    """The columns of the controller states ``names`` grouped by name prefix, in order."""
+    groups: dict[str, list[int]] = {}
+    for j, name in enumerate(names):
+        groups.setdefault(name.rsplit("_", 1)[0] if name[-1:].isdigit() else name, []).append(j)
+    return groups
+
+
+def adaptive_estimates(result: Run, *, ax: AxesArg = None) -> Figure:
+    """The controller's internal states against time (ANFTSMC's b̂, an observer's q̂, q̇̂,
+    f̂, …), one panel per group of states with its unit (one Axes or one per group).
 
     Raises
     ------
@@ -235,15 +262,16 @@ def adaptive_estimates(result: Run, *, ax: Axes | None = None) -> Figure:
     """
     if result.z.shape[1] == 0:
         raise ValueError(f"controller {result.info.get('controller')!r} has no internal states")
-    fig, axes = _axes(ax, 1, (8, 4))
-    a = axes[0]
-    for j, name in enumerate(result.state_names):
-        a.plot(result.t, result.z[:, j], lw=1.0, label=name)
-    a.set_xlabel("time [s]")
-    a.set_ylabel("estimate")
-    a.set_title("Adaptive estimates")
-    a.grid(alpha=0.3)
-    a.legend(fontsize=7, ncol=3)
+    groups = state_groups(result.state_names)
+    fig, axes = _axes(ax, len(groups), (8, 1.2 + 1.8 * len(groups)))
+    for a, (prefix, columns) in zip(axes, groups.items(), strict=True):
+        for j in columns:
+            a.plot(result.t, result.z[:, j], lw=1.0, label=result.state_names[j])
+        a.set_ylabel(STATE_GROUPS.get(prefix, prefix), fontsize=8)
+        a.grid(alpha=0.3)
+        a.legend(fontsize=7, ncol=3, loc="upper right")
+    axes[0].set_title("Controller states")
+    axes[-1].set_xlabel("time [s]")
     return fig
 
 
