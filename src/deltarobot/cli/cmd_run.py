@@ -34,6 +34,7 @@ def _run(args: argparse.Namespace) -> int:
     """
     from ..report import outputs
     from ..report.run_report import save_run
+    from ..web.reports import html_or_note, write_run_report
 
     sc = scenario_from_args(args, controller=args.controller)
     out = Path(args.out) if args.out else default_out(sc.name, sc.controller_name)
@@ -57,6 +58,7 @@ def _run(args: argparse.Namespace) -> int:
             print(f"  note: {note}")
         try:
             save_run(result, sc, out)
+            html_line = html_or_note(write_run_report, result, sc, out)
         except OSError as exc:
             raise outputs.write_failed(exc, out) from None
     print(metrics_text({sc.controller_name: result.metrics}))
@@ -68,6 +70,7 @@ def _run(args: argparse.Namespace) -> int:
         print(f"  thesis claim: {claim.claim:38s} {mark:14s} {claim.measured}")
     for line in drive_lines(result.metrics, sc):
         print(line)
+    print(html_line)
     info = result.info
     jit = (
         f", after {info['compile_time_s']:.1f} s compiling or loading the kernels"
@@ -191,8 +194,10 @@ def _write_comparison(title: str, results: dict[str, Any], out: Path) -> None:
     from ..report.figures import compare_figures
     from ..report.tables import markdown_table
     from ..run_folder import write_text
+    from ..web.reports import html_or_note, write_compare_report
 
     compare_figures(list(results.values()), list(results), out)
+    print(html_or_note(write_compare_report, results, out, title))
     header, rows = metrics_rows({k: r.metrics for k, r in results.items()})
     print(text_table(header, rows))
     verdicts = []

@@ -182,6 +182,7 @@ def _montecarlo(args: argparse.Namespace) -> int:
     """
     from ..studies.montecarlo import run_montecarlo
     from ..studies.sampling import check_specs, parse_vary
+    from ..web.reports import html_or_note, write_montecarlo_report
 
     sc = _base(args)
     check_specs(sc, parse_vary(args.vary))  # report a bad --vary before anything runs
@@ -199,6 +200,7 @@ def _montecarlo(args: argparse.Namespace) -> int:
     )
     res = _study(args, sc, out, run_montecarlo, n=args.n, worst=args.worst, rank_by=args.rank_by)
     _print_metrics(res.summary)
+    print(html_or_note(write_montecarlo_report, res.summary, res.worst, sc, out, args.n))
     counts = res.counts
     prog = res.progress
     print(

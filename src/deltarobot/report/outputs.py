@@ -43,6 +43,7 @@ DATA_FILES = (
 RUN_FILES = (
     *DATA_FILES,
     "report.md",
+    "report.html",
     "joint_tracking.png",
     "joint_errors.png",
     "torques.png",
