@@ -151,6 +151,15 @@ def test_save_writes_the_run_folder_once(client):
     assert again.status_code == 400 and "already holds a run" in again.json()["error"]
 
 
+def test_save_without_a_folder_picks_a_fresh_one_each_time(client):
+    folders = [Path(client.post("/api/save", body=BASE).json()["folder"]) for _ in range(2)]
+    assert folders[0] != folders[1]
+    for f in folders:
+        assert f.parent == client.root and f.name.startswith("serve-")
+        assert f.name.endswith("-thesis-circle-anftsmc") or f.name.endswith("-2")
+        assert (f / "report.html").is_file()
+
+
 def test_the_page_and_plotly_are_served(client):
     page = client.get("/")
     assert page.status_code == 200 and "/assets/plotly.js" in page.text and "drLive" in page.text

@@ -20,6 +20,7 @@ from pydantic import BaseModel, Field
 
 from ..errors import DeltaRobotError
 from ..report import outputs
+from ..scenarios import Scenario
 from ..sim import simulate
 from .page import live_html, plotly_js
 from .reports import run_page, write_run_report
@@ -50,6 +51,20 @@ def _error(exc: Exception) -> JSONResponse:
 
 def _slug(text: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]+", "-", text).strip(".-")[:48] or "run"
+
+
+def _folder(root: Path, name: str | None, sc: Scenario) -> Path:
+    """``name`` under ``root`` (as given when absolute); when empty, a fresh
+    ``serve-<stamp>-<scenario>-<controller>`` folder under ``root``."""
+    if name:
+        return Path(name) if Path(name).is_absolute() else root / name
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    base = root / f"serve-{stamp}-{_slug(sc.name)}-{_slug(sc.controller_name)}"
+    path, n = base, 1
+    while path.exists():
+        n += 1
+        path = base.with_name(f"{base.name}-{n}")
+    return path
 
 
 def create_app(default: str = "thesis-circle", out_root: str | Path = "runs") -> FastAPI:
@@ -114,8 +129,7 @@ def create_app(default: str = "thesis-circle", out_root: str | Path = "runs") ->
 
         try:
             sc = build_scenario(body.selection())
-            name = body.folder or f"serve-{_slug(sc.name)}-{_slug(sc.controller_name)}"
-            folder = Path(name) if Path(name).is_absolute() else root / name
+            folder = _folder(root, body.folder, sc)
             outputs.prepare_folder(folder, overwrite=False)
             result = simulate(sc)
             save_run(result, sc, folder)

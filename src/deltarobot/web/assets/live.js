@@ -27,7 +27,7 @@
     duration: el("input", { id: "dr-duration", type: "text", inputmode: "decimal" }),
   };
   const gainBox = el("div", { id: "dr-gains" });
-  const folder = el("input", { id: "dr-folder", type: "text", placeholder: "folder under runs/ (empty: a new name)" });
+  const folder = el("input", { id: "dr-folder", type: "text", placeholder: "empty: a new serve-<time>-… folder" });
   const status = el("div", { class: "dr-status", id: "dr-status", text: "starting…" });
   const error = el("div", { class: "dr-error", id: "dr-error", role: "alert" });
   const saved = el("div", { class: "dr-saved", id: "dr-saved" });
