@@ -219,6 +219,18 @@ def _settle(tab: Page, answered: int) -> None:
     tab.page.wait_for_function(f"{COUNT} >= {answered} && !window.drLive.busy")
 
 
+def _enter(tab: Page, selector: str, text: str) -> None:
+    """Type ``text`` into a field and press Enter; wait for the page's answer (a field
+    that held ``text`` already fires no change, so Simulate is pressed instead)."""
+    n = _count(tab)
+    same = tab.page.locator(selector).input_value() == text
+    tab.page.fill(selector, text)
+    tab.page.press(selector, "Enter")
+    if same:
+        tab.page.click("#dr-simulate")
+    _settle(tab, n + 1)
+
+
 def _metrics(tab: Page) -> str:
     return tab.page.inner_text(".dr-tables .dr-table tbody")
 
@@ -229,10 +241,7 @@ def test_the_live_page_renders_and_a_gain_change_replots(live, shots):
     before = live.pixels("#dr-scope-joint_errors", shots, "live-joint-errors-k320")
     assert _traces(before) > 400
     metrics = _metrics(live)
-    n = _count(live)
-    live.page.fill("#dr-gain-k", "40")
-    live.page.press("#dr-gain-k", "Enter")
-    _settle(live, n + 1)
+    _enter(live, "#dr-gain-k", "40")
     after = live.pixels("#dr-scope-joint_errors", shots, "live-joint-errors-k40")
     assert _metrics(live) != metrics
     assert _changed(before, after) > 200, "the scope looks the same after the gain change"
@@ -241,9 +250,7 @@ def test_the_live_page_renders_and_a_gain_change_replots(live, shots):
 
 
 def test_the_live_round_trip_is_measured_and_printed(live, capsys):
-    live.page.fill("#dr-gain-k", "320")
-    live.page.press("#dr-gain-k", "Enter")
-    _settle(live, _count(live) + 1)
+    _enter(live, "#dr-gain-k", "320")
     live.page.focus("#dr-gains input[type=range][data-key=eta]")
     times = []
     for _ in range(5):
@@ -265,10 +272,7 @@ def test_the_live_round_trip_is_measured_and_printed(live, capsys):
 
 
 def test_a_bad_value_shows_the_schemas_error_in_the_page(live, shots):
-    n = _count(live)
-    live.page.fill("#dr-gain-k", "-5")
-    live.page.press("#dr-gain-k", "Enter")
-    _settle(live, n + 1)
+    _enter(live, "#dr-gain-k", "-5")
     text = live.page.inner_text("#dr-error")
     assert "controller.gains for 'anftsmc'" in text and "k must be a finite number > 0" in text
     box = live.pixels("#dr-error", shots, "live-error")
@@ -276,9 +280,7 @@ def test_a_bad_value_shows_the_schemas_error_in_the_page(live, shots):
     assert live.page.get_attribute("#dr-gain-k", "class") == "dr-invalid"
     assert all("status of 400" in e for e in live.errors)  # only the refused request
     live.errors.clear()
-    live.page.fill("#dr-gain-k", "320")
-    live.page.press("#dr-gain-k", "Enter")
-    _settle(live, n + 2)
+    _enter(live, "#dr-gain-k", "320")
     assert live.page.inner_text("#dr-error") == ""
 
 

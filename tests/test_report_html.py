@@ -96,9 +96,10 @@ def test_deltarobot_run_writes_report_html_under_10_mb(tmp_path, capsys):
     out = tmp_path / "run"
     assert main(["run", "--duration", "10", "--out", str(out)]) == 0
     size = (out / "report.html").stat().st_size
-    print(f"report.html of a 10 s `deltarobot run`: {size / 1e6:.2f} MB")
-    assert size < 10e6
     assert f"interactive report: {out / 'report.html'}" in capsys.readouterr().out
+    with capsys.disabled():
+        print(f"\n  report.html of a 10 s `deltarobot run`: {size / 1e6:.2f} MB")
+    assert size < 10e6
     assert len(_f32(_data((out / "report.html").read_text())["runs"][0]["t"])) == 10001
 
 

@@ -26,9 +26,10 @@ from .page import live_html, plotly_js
 from .reports import run_page, write_run_report
 from .session import Selection, build_scenario, choices, form
 
-#: most samples per scope series sent to the page, about one per pixel of a scope's width
-#: (the report keeps every sample)
-LIVE_POINTS = 1200
+#: most samples per scope series sent to the page, about one per pixel of a scope's width,
+#: and most 3-D frames (the report keeps every sample and 401 frames)
+LIVE_POINTS = 1000
+LIVE_FRAMES = 201
 
 
 class SelectionBody(BaseModel):
@@ -106,7 +107,7 @@ def create_app(default: str = "thesis-circle", out_root: str | Path = "runs") ->
             t1 = time.perf_counter()
             result = simulate(sc)
             t2 = time.perf_counter()
-            page = run_page(result, sc, max_points=LIVE_POINTS)
+            page = run_page(result, sc, max_points=LIVE_POINTS, max_frames=LIVE_FRAMES)
         except (DeltaRobotError, ValueError) as exc:
             return _error(exc)
         return {

@@ -13,7 +13,7 @@ from ..scenarios import Scenario
 from ..sim.result import SimulationResult
 from ..trajectories.registry import name_of
 from .page import WebDependencyError, write_report_html
-from .payload import page_payload, run_payload
+from .payload import MAX_FRAMES, page_payload, run_payload
 
 REPORT_FILE = "report.html"
 
@@ -41,13 +41,17 @@ def describe(scenario: Scenario, controller: bool = True) -> str:
 
 
 def run_page(
-    result: SimulationResult, scenario: Scenario, max_points: int | None = None
+    result: SimulationResult,
+    scenario: Scenario,
+    max_points: int | None = None,
+    max_frames: int = MAX_FRAMES,
 ) -> dict[str, Any]:
-    """The page of one run of ``scenario``."""
+    """The page of one run of ``scenario`` (``max_points``, ``max_frames``: as
+    :func:`.payload.run_payload`)."""
     label = scenario.controller_name
     notes = [str(n) for n in result.info.get("notes", ())]
     return page_payload(
-        [run_payload(result, label, max_points=max_points)],
+        [run_payload(result, label, max_points=max_points, max_frames=max_frames)],
         title=f"deltarobot run: {scenario.name}",
         subtitle=describe(scenario),
         notes=notes,

@@ -239,7 +239,7 @@
         showlegend: true, legend: { orientation: "h", x: 0.5, xanchor: "center", y: 0, yanchor: "top", font: { size: 11 } },
         scene: {
           aspectmode: "manual", aspectratio: box.aspect, xaxis: ax("x [m]", 0), yaxis: ax("y [m]", 1), zaxis: ax("z [m]", 2),
-          camera: { eye: { x: 1.2, y: -1.2, z: 0.55 }, center: { x: 0, y: 0, z: -0.08 } },
+          camera: { eye: { x: 1.3, y: -1.3, z: 0.6 }, center: { x: 0, y: 0, z: -0.08 } },
         },
         uirevision: "robot",
       };
