@@ -291,3 +291,20 @@ def test_another_controller_brings_its_own_gains(live):
     assert live.page.locator("#dr-gain-lam").input_value() == "170"
     assert "csmc" in _metrics(live)
     assert live.errors == []
+
+
+def test_the_buttons_download_the_toml_and_save_the_run_folder(live):
+    _enter(live, "#dr-duration", "2.5")
+    with live.page.expect_download() as download:
+        live.page.click("#dr-toml")
+    text = Path(download.value.path()).read_text()
+    assert download.value.suggested_filename.endswith(".toml")
+    assert "duration = 2.5" in text and "[controller.gains]" in text
+    live.page.fill("#dr-folder", "from-the-page")
+    live.page.click("#dr-save")
+    live.page.wait_for_function(
+        "document.getElementById('dr-saved').textContent.startsWith('saved:')", timeout=60_000
+    )
+    folder = Path(live.page.inner_text("#dr-saved").split()[1].rstrip("/"))
+    assert folder.name == "from-the-page" and (folder / "report.html").is_file()
+    assert live.errors == []
