@@ -66,6 +66,18 @@ def test_frames_place_the_robot_by_its_forward_kinematics(result):
     np.testing.assert_allclose(rf, result.robot.rf, rtol=1e-5)
 
 
+def test_a_diverged_run_still_gets_a_report(result, base, tmp_path):
+    q, p = result.q.copy(), result.p.copy()
+    q[1500:] = np.nan
+    p[1500:] = np.inf
+    diverged = dataclasses.replace(result, q=q, p=p)
+    fr = payload.frames(diverged, max_frames=51)
+    assert _f32(fr["t"])[-1] < result.t[1500]  # the robot is drawn up to the divergence
+    assert np.isfinite(_f32(fr["platform"])).all()
+    html = reports.write_run_report(diverged, base, tmp_path).read_text()
+    assert _f32(_data(html)["runs"][0]["frames"]["t"])[-1] < result.t[1500]
+
+
 def test_a_drive_run_adds_the_current_scope():
     sc = dr.load_scenario("thesis-circle-drive")
     res = dr.simulate(dataclasses.replace(sc, duration=2.1))

@@ -68,13 +68,20 @@ def scopes(result: SimulationResult, max_points: int | None = None) -> list[dict
     return out
 
 
+def finite_samples(result: SimulationResult) -> int:
+    """How many samples from the start have finite ``q`` and ``p`` (at least 1)."""
+    ok = np.isfinite(result.q).all(axis=1) & np.isfinite(result.p).all(axis=1)
+    return max(1, len(ok) if ok.all() else int(np.argmin(ok)))
+
+
 def frames(result: SimulationResult, max_frames: int = MAX_FRAMES) -> dict[str, Any]:
-    """The robot at up to ``max_frames`` evenly spaced samples, for the time slider.
+    """The robot at up to ``max_frames`` evenly spaced samples, for the time slider (of
+    a diverged run, only the samples before the first non-finite one).
 
     ``arms`` (n, 8, 3), ``forearms`` (n, 17, 3), ``platform`` (n, 4, 3) and ``elbows``
     (n, 3, 3) [m], flattened; ``t`` (n,) [s]; ``base`` (4, 3) and ``joints`` (3, 3) fixed.
     """
-    n = len(result.t)
+    n = finite_samples(result)
     idx = np.unique(np.round(np.linspace(0, n - 1, min(n, max_frames))).astype(int))
     sk = skeleton(result.robot, result.q[idx], result.p[idx])
     return {
