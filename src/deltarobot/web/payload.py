@@ -70,8 +70,8 @@ def scopes(result: SimulationResult, max_points: int | None = None) -> list[dict
 
 def finite_samples(result: SimulationResult) -> int:
     """How many samples from the start have finite ``q`` and ``p`` (at least 1)."""
-    ok = np.isfinite(result.q).all(axis=1) & np.isfinite(result.p).all(axis=1)
-    return max(1, len(ok) if ok.all() else int(np.argmin(ok)))
+    ok = np.asarray(np.isfinite(result.q).all(axis=1) & np.isfinite(result.p).all(axis=1))
+    return max(1, ok.size if ok.all() else int(np.argmin(ok)))
 
 
 def frames(result: SimulationResult, max_frames: int = MAX_FRAMES) -> dict[str, Any]:
