@@ -45,7 +45,11 @@ def _serve(args: argparse.Namespace) -> int:
             f"reaches it can run simulations and write folders under {args.out_root}/",
             file=sys.stderr,
         )
-    print(f"deltarobot serve: compiling the simulator's kernels ({scenario.name})…", flush=True)
+    print(
+        f"deltarobot serve: one run of {scenario.name} to load the simulator "
+        "(the very first compiles its kernels, about 15 s)…",
+        flush=True,
+    )
     t0 = time.perf_counter()
     simulate(scenario)  # the first page then answers at once
     print(f"  ready after {time.perf_counter() - t0:.1f} s", flush=True)

@@ -232,6 +232,8 @@
         line3(columns(path, 0, np), "actual path", "#e0245e", 2),
         ...this._dynamic(frame).map((xyz, k) => this._dynamicTrace(k, xyz)),
       ];
+      // a narrow panel needs the camera further out for the tick labels to fit
+      const d = 1.3 * Math.max(1, (1.05 * 470) / Math.max(1, this.div3d.clientWidth));
       const box = bounds([Float32Array.from(fr.base.flat()), fr.arms, fr.forearms, fr.platform, path, ref]);
       const ax = (title, c) => ({ title: { text: title }, range: box.ranges[c], autorange: false, backgroundcolor: "#f7f9fb", gridcolor: "#d9e2ec", showbackground: true, zerolinecolor: "#bcccdc" });
       const layout = {
@@ -239,7 +241,7 @@
         showlegend: true, legend: { orientation: "h", x: 0.5, xanchor: "center", y: 0, yanchor: "top", font: { size: 11 } },
         scene: {
           aspectmode: "manual", aspectratio: box.aspect, xaxis: ax("x [m]", 0), yaxis: ax("y [m]", 1), zaxis: ax("z [m]", 2),
-          camera: { eye: { x: 1.3, y: -1.3, z: 0.6 }, center: { x: 0, y: 0, z: -0.08 } },
+          camera: { eye: { x: d, y: -d, z: 0.45 * d }, center: { x: 0, y: 0, z: -0.1 } },
         },
         uirevision: "robot",
       };
