@@ -151,6 +151,13 @@ def test_save_writes_the_run_folder_once(client):
     assert again.status_code == 400 and "already holds a run" in again.json()["error"]
 
 
+@pytest.mark.parametrize("name", ["/tmp/elsewhere", "../outside", "a/../../outside"])
+def test_save_stays_under_the_out_root(client, name):
+    response = client.post("/api/save", body={**BASE, "folder": name})
+    assert response.status_code == 400 and "give a folder under" in response.json()["error"]
+    assert not (client.root.parent / "outside").exists()
+
+
 def test_save_without_a_folder_picks_a_fresh_one_each_time(client):
     folders = [Path(client.post("/api/save", body=BASE).json()["folder"]) for _ in range(2)]
     assert folders[0] != folders[1]

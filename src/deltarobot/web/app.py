@@ -55,10 +55,20 @@ def _slug(text: str) -> str:
 
 
 def _folder(root: Path, name: str | None, sc: Scenario) -> Path:
-    """``name`` under ``root`` (as given when absolute); when empty, a fresh
-    ``serve-<stamp>-<scenario>-<controller>`` folder under ``root``."""
+    """``root / name``; when ``name`` is empty, a fresh ``serve-<stamp>-<scenario>-<controller>``.
+
+    Raises
+    ------
+    OutputError
+        ``name`` is absolute or leads out of ``root`` (the page writes under it only).
+    """
     if name:
-        return Path(name) if Path(name).is_absolute() else root / name
+        path = root / name
+        if Path(name).is_absolute() or not path.resolve().is_relative_to(root.resolve()):
+            raise outputs.OutputError(
+                f"run folder {name!r}: give a folder under {root}/ (no absolute path, no '..')"
+            )
+        return path
     stamp = time.strftime("%Y%m%d-%H%M%S")
     base = root / f"serve-{stamp}-{_slug(sc.name)}-{_slug(sc.controller_name)}"
     path, n = base, 1
@@ -69,8 +79,8 @@ def _folder(root: Path, name: str | None, sc: Scenario) -> Path:
 
 
 def create_app(default: str = "thesis-circle", out_root: str | Path = "runs") -> FastAPI:
-    """The app; ``default`` is the scenario shown first, ``out_root`` the folder that
-    relative save folders are under (absolute ones are taken as given)."""
+    """The app; ``default`` is the scenario shown first, ``out_root`` the folder the page
+    saves run folders under (and nowhere else)."""
     app = FastAPI(title="deltarobot serve", docs_url="/api/docs", redoc_url=None)
     root = Path(out_root)
 
