@@ -54,17 +54,6 @@ def _values(sel: Selection, trajectory: str | None) -> dict[str, Any]:
     return values
 
 
-def _base(sel: Selection) -> Scenario:
-    """The scenario with the selected controller, trajectory and duration, and the gains
-    the file (or the controller's named gain set) has."""
-    sc, _ = load_with_overrides(sel.scenario, controller=sel.controller or None)
-    values = _values(sel, _trajectory_name(sc))
-    if not values:
-        return sc
-    sc, _ = load_with_overrides(sel.scenario, controller=sel.controller or None, values=values)
-    return sc
-
-
 def _trajectory_name(sc: Scenario) -> str | None:
     try:
         return name_of(sc.trajectory)
@@ -81,21 +70,13 @@ def _gains_of(sc: Scenario) -> Any:
     return gains
 
 
-def build_scenario(sel: Selection) -> Scenario:
-    """The scenario the page describes.
-
-    Raises
-    ------
-    ScenarioError
-        A bad name or value, with the schema's message.
-    """
-    base = _base(sel)
-    if not sel.gains:
-        return base
-    current = _gains_of(base)
+def _gain_values(given: Mapping[str, Any], current: Any) -> dict[str, Any]:
+    """The page's gains as ``[controller.gains]`` values: texts read as TOML, a number for
+    a per-joint gain repeated for every joint, ``switching.parameter`` with the kind of
+    ``current`` (the controller's gain set)."""
     fields = {f.name: getattr(current, f.name) for f in dataclasses.fields(current)}
     gains: dict[str, Any] = {}
-    for key, raw in sel.gains.items():
+    for key, raw in given.items():
         value = _value(raw)
         if key == SWITCHING_KEY and isinstance(fields.get("switching"), Switching):
             kind = fields["switching"].kind.name.lower()
@@ -104,9 +85,26 @@ def build_scenario(sel: Selection) -> Scenario:
             gains[key] = [value] * len(fields[key])  # one slider for every joint
         else:
             gains[key] = value
-    sc0, _ = load_with_overrides(sel.scenario, controller=sel.controller or None)
-    values = {**_values(sel, _trajectory_name(sc0)), "controller.gains": gains}
-    sc, _ = load_with_overrides(sel.scenario, controller=sel.controller or None, values=values)
+    return gains
+
+
+def build_scenario(sel: Selection) -> Scenario:
+    """The scenario the page describes (without gains: those of the file, or of the
+    controller's named gain set).
+
+    Raises
+    ------
+    ScenarioError
+        A bad name or value, with the schema's message.
+    """
+    controller = sel.controller or None
+    sc, _ = load_with_overrides(sel.scenario, controller=controller)
+    values = _values(sel, _trajectory_name(sc))
+    if sel.gains:
+        values["controller.gains"] = _gain_values(sel.gains, _gains_of(sc))
+    if not values:
+        return sc
+    sc, _ = load_with_overrides(sel.scenario, controller=controller, values=values)
     return sc
 
 
@@ -144,7 +142,7 @@ def gain_controls(sc: Scenario) -> list[dict[str, Any]]:
 
 def form(sel: Selection) -> dict[str, Any]:
     """The page's form for ``sel`` with the scenario's defaults filled in."""
-    sc = _base(sel)
+    sc = build_scenario(dataclasses.replace(sel, gains={}))
     return {
         "scenario": sel.scenario,
         "controller": sc.controller_name,
