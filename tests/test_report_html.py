@@ -80,7 +80,7 @@ def test_a_diverged_run_still_gets_a_report(result, base, tmp_path):
 
 def test_a_drive_run_adds_the_current_scope():
     sc = dr.load_scenario("thesis-circle-drive")
-    res = dr.simulate(dataclasses.replace(sc, duration=2.1))
+    res = reports.simulate_quietly(dataclasses.replace(sc, duration=2.1))  # at its limit
     ids = [s["id"] for s in payload.scopes(res)]
     assert ids[-1] == "currents"
 
@@ -122,6 +122,23 @@ def test_compare_writes_one_tab_per_controller(tmp_path):
     data = _data((out / "report.html").read_text())
     assert [r["label"] for r in data["runs"]] == ["anftsmc", "pd"]
     assert data["runs"][1]["scopes"][3]["unit"] == "rad"
+    anftsmc, pd = data["runs"]
+    assert len(anftsmc["claims"]) == 3 and not anftsmc["claims_note"]
+    assert pd["claims"] == [] and "sliding-mode controllers" in pd["claims_note"]
+
+
+def test_compare_of_saved_runs_writes_the_report_too(tmp_path):
+    for name, ctrl in (("a", "anftsmc"), ("b", "csmc")):
+        argv = ["run", "--duration", "2.5", "--controller", ctrl, "--out", str(tmp_path / name)]
+        assert main(argv) == 0
+    out = tmp_path / "cmp"
+    assert (
+        main(["compare", "--runs", str(tmp_path / "a"), str(tmp_path / "b"), "--out", str(out)])
+        == 0
+    )
+    data = _data((out / "report.html").read_text())
+    assert [r["label"] for r in data["runs"]] == ["a", "b"]
+    assert data["title"].startswith("deltarobot compare: saved runs")
 
 
 def test_a_missing_plotly_is_a_note_not_a_failure(monkeypatch, result, base, tmp_path):

@@ -21,9 +21,8 @@ from pydantic import BaseModel, Field
 from ..errors import DeltaRobotError
 from ..report import outputs
 from ..scenarios import Scenario
-from ..sim import simulate
 from .page import live_html, plotly_js
-from .reports import run_page, write_run_report
+from .reports import run_page, simulate_quietly, write_run_report
 from .session import Selection, build_scenario, choices, form
 
 #: most samples per scope series sent to the page, about one per pixel of a scope's width,
@@ -115,7 +114,7 @@ def create_app(default: str = "thesis-circle", out_root: str | Path = "runs") ->
         try:
             sc = build_scenario(body.selection())
             t1 = time.perf_counter()
-            result = simulate(sc)
+            result = simulate_quietly(sc)
             t2 = time.perf_counter()
             page = run_page(result, sc, max_points=LIVE_POINTS, max_frames=LIVE_FRAMES)
         except (DeltaRobotError, ValueError) as exc:
@@ -142,7 +141,7 @@ def create_app(default: str = "thesis-circle", out_root: str | Path = "runs") ->
             sc = build_scenario(body.selection())
             folder = _folder(root, body.folder, sc)
             outputs.prepare_folder(folder, overwrite=False)
-            result = simulate(sc)
+            result = simulate_quietly(sc)
             save_run(result, sc, folder)
             write_run_report(result, sc, folder)
         except (DeltaRobotError, ValueError, OSError) as exc:

@@ -18,7 +18,8 @@ from numpy.typing import ArrayLike
 
 from ..metrics import Metrics
 from ..report.skeleton import skeleton
-from ..report.tables import metrics_rows, precision_claims
+from ..report.tables import claims_not_applicable, metrics_rows, precision_claims
+from ..run_folder import sliding_unit
 from ..sim.result import SimulationResult
 
 #: most 3-D frames per run (the time slider's steps)
@@ -37,14 +38,10 @@ def _stride(n: int, max_points: int | None) -> int:
     return 1 if not max_points or n <= max_points else math.ceil(n / max_points)
 
 
-def _sliding_unit(controller: str) -> str:
-    """Unit of the sliding variable: rad/s for CSMC, rad otherwise (docs/simulator.md)."""
-    return "rad/s" if controller.startswith("csmc") else "rad"
-
-
 def scopes(result: SimulationResult, max_points: int | None = None) -> list[dict[str, Any]]:
     """The scope panels of one run: joint errors [mrad], XYZ errors [mm], torques [N m],
-    sliding variables, drive currents [A] where a drive ran; every ``stride``-th sample
+    sliding variables (rad/s for CSMC, rad for the terminal surfaces and baselines, ""
+    for a Python controller), drive currents [A] where a drive ran; every ``stride``-th sample
     when ``max_points`` is given (the same ``t`` for every panel)."""
     k = _stride(len(result.t), max_points)
     controller = str(result.info.get("controller", ""))
@@ -52,7 +49,7 @@ def scopes(result: SimulationResult, max_points: int | None = None) -> list[dict
         ("joint_errors", "Joint tracking error", "mrad", result.q - result.q_ref, 1e3),
         ("xyz_errors", "Platform position error", "mm", result.p - result.p_ref, 1e3),
         ("torques", "Joint torque", "N m", result.tau, 1.0),
-        ("sliding", "Sliding variable", _sliding_unit(controller), result.s, 1.0),
+        ("sliding", "Sliding variable σ", sliding_unit(controller), result.s, 1.0),
     ]
     if result.current is not None:
         panels.append(("currents", "Motor current", "A", result.current, 1.0))
@@ -103,7 +100,7 @@ def metrics_table(metrics: Mapping[str, Metrics]) -> dict[str, Any]:
 
 
 def claims_rows(m: Metrics) -> list[dict[str, Any]]:
-    """The thesis's precision claims against one run: claim, measured, holds."""
+    """The thesis's precision claims against one run's metrics: claim, measured, holds."""
     return [
         {"claim": c.claim, "measured": c.measured, "holds": c.holds} for c in precision_claims(m)
     ]
@@ -117,7 +114,8 @@ def run_payload(
     max_frames: int = MAX_FRAMES,
 ) -> dict[str, Any]:
     """One run for the viewer: ``t`` [s], ``scopes``, 3-D ``frames``, the path (desired
-    and actual [m], at most ``4 * max_frames`` points each), metrics and claims.
+    and actual [m], at most ``4 * max_frames`` points each), metrics, and the thesis's
+    claims (or, where they do not apply to the run, ``claims_note`` says why).
 
     ``max_points`` thins the scopes to every k-th sample (None: every sample; the report
     keeps them all for zooming, the live page thins them for speed).
@@ -126,6 +124,7 @@ def run_payload(
     k = _stride(n, max_points)
     kp = _stride(n, 4 * max_frames)
     m = result.metrics
+    why = claims_not_applicable(result.info)
     return {
         "label": label,
         "t": f32(result.t[::k]),
@@ -134,7 +133,8 @@ def run_payload(
         "path": f32(result.p[::kp]),
         "path_ref": f32(result.p_ref[::kp]),
         "metrics": metrics_table({label: m}),
-        "claims": claims_rows(m),
+        "claims": [] if why else claims_rows(m),
+        "claims_note": f"Thesis claims not checked: {why}." if why else "",
     }
 
 

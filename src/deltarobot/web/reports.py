@@ -5,17 +5,28 @@ Each builds a page payload (:mod:`.payload`) and writes it with :func:`.page.wri
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from ..errors import ResultWarning
 from ..scenarios import Scenario
+from ..sim import simulate
 from ..sim.result import SimulationResult
 from ..trajectories.registry import name_of
 from .page import WebDependencyError, write_report_html
 from .payload import MAX_FRAMES, page_payload, run_payload
 
 REPORT_FILE = "report.html"
+
+
+def simulate_quietly(scenario: Scenario) -> SimulationResult:
+    """``simulate(scenario)`` without its :class:`~deltarobot.errors.ResultWarning`: the
+    pages show ``info["notes"]``, which hold the same text."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ResultWarning)
+        return simulate(scenario)
 
 
 def trajectory_label(scenario: Scenario) -> str:
@@ -100,23 +111,22 @@ def write_montecarlo_report(
     """Write ``folder/report.html`` for a Monte Carlo study: the summary of every metric
     and up to :data:`MONTECARLO_TABS` of the ``worst`` runs (their scenario files),
     simulated again, as tabs (the nominal ``scenario`` when there are none)."""
-    from ..report.study_figures import unit
+    from ..report.study_figures import label, unit
     from ..scenarios import load_scenario
-    from ..sim import simulate
 
     keys = ("mean", "p5", "p50", "p95", "max")
     rows = []
     for e in summary:
         scale, name = unit(str(e["metric"]))
         rows.append(
-            [str(e["metric"]), name]
+            [label(str(e["metric"])), name]
             + [f"{float(e[k]) * scale:.4g}" if e.get("n") else "–" for k in keys]
             + [str(e.get("worst_index", ""))]
         )
     picked = {f"worst: {p.stem}": load_scenario(p) for p in list(worst)[:MONTECARLO_TABS]}
     runs = picked or {"nominal": scenario}
     page = page_payload(
-        [run_payload(simulate(sc), label) for label, sc in runs.items()],
+        [run_payload(simulate_quietly(sc), tab) for tab, sc in runs.items()],
         title=f"deltarobot montecarlo: {scenario.name}",
         subtitle=f"{n_runs} runs; {describe(scenario)}",
         tables=[

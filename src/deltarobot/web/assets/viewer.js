@@ -146,8 +146,10 @@
       const run = this.page.runs[i];
       for (const b of this.runBar.children) b.classList.toggle("dr-active", b.dataset.run === String(i));
       const many = this.page.runs.length > 1;
-      this.claims.hidden = !(run.claims && run.claims.length);
-      this.claims.replaceChildren(el("h3", { text: many ? `Thesis claims: ${run.label}` : "Thesis claims" }), claimsTable(run.claims || []));
+      const heading = el("h3", { text: many ? `Thesis claims: ${run.label}` : "Thesis claims" });
+      const claims = run.claims || [];
+      this.claims.hidden = !(claims.length || run.claims_note);
+      this.claims.replaceChildren(heading, claims.length ? claimsTable(claims) : el("p", { class: "dr-muted", text: run.claims_note || "" }));
       const t = decode(run.t);
       const fr = run.frames;
       this.run = run;
@@ -188,7 +190,7 @@
         }));
         const layout = {
           height: 170, margin: { l: 62, r: 12, t: 26, b: k === last ? 36 : 18 }, font: FONT,
-          title: { text: `<b>${s.title}</b> [${s.unit}]`, x: 0.01, y: 0.97, font: { size: 12 } },
+          title: { text: `<b>${s.title}</b>` + (s.unit ? ` [${s.unit}]` : ""), x: 0.01, y: 0.97, font: { size: 12 } },
           xaxis: { title: k === last ? { text: "time [s]" } : undefined, showgrid: true, gridcolor: "#eef1f4", zeroline: false },
           yaxis: { gridcolor: "#eef1f4", zerolinecolor: "#c9d1d9", exponentformat: "power" },
           legend: { orientation: "h", x: 1, xanchor: "right", y: 1.18, font: { size: 11 } },
