@@ -153,6 +153,7 @@ def test_compare_runs_loads_saved_runs_without_simulating(
     assert md.startswith(f"# Comparison of saved runs `{saved}`, `{csmc_saved[1]}`")
     assert {p.name for p in out.iterdir()} == {
         "compare.md",
+        "report.html",  # issue 14, item 2: every compare writes the interactive report
         *(
             f"compare_{k}.png"
             for k in ("joint_tracking", "joint_errors", "torques", "paths", "xyz_errors")
