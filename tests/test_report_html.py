@@ -160,3 +160,18 @@ def test_montecarlo_report_has_the_summary_and_the_worst_runs(tmp_path):
     assert len(labels) == 2
     assert {f"worst: {p.stem}" for p in (out / "worst").glob("*.toml")} == set(labels)
     assert data["tables"][0]["caption"] == "Monte Carlo summary"
+
+
+def test_the_cycle_in_closed_loop_gets_a_report_of_its_runs(tmp_path, capsys):
+    argv = ["cycle", "--out", str(tmp_path), "--grid", "300", "--dt", "1e-3"]
+    assert main([*argv, "--closed-loop", "csmc", "--cycles", "1"]) == 0
+    report = tmp_path / "closed-loop" / "report.html"
+    assert f"interactive report: {report}" in capsys.readouterr().out
+    data = _data(report.read_text())
+    assert [r["label"] for r in data["runs"]] == ["csmc"]
+    assert data["title"] == "deltarobot compare: the cycle in closed loop"
+
+
+def test_a_folder_without_runs_has_no_report(tmp_path):
+    with pytest.raises(ValueError, match="holds no run folder"):
+        reports.write_folders_report(tmp_path, "nothing")

@@ -97,6 +97,25 @@ def write_compare_report(
     return write_report_html(page, Path(folder) / REPORT_FILE)
 
 
+def write_folders_report(folder: str | Path, title: str) -> Path:
+    """Write ``folder/report.html`` for the run folders right under ``folder`` (those
+    with a ``timeseries.csv``, e.g. ``deltarobot cycle``'s ``closed-loop/<controller>``),
+    one tab each, read back with :func:`deltarobot.sim.result.load_run`.
+
+    Raises
+    ------
+    ValueError
+        ``folder`` holds no run folder.
+    """
+    from ..run_folder import TIMESERIES_FILE
+    from ..sim.result import load_run
+
+    found = sorted(p for p in Path(folder).iterdir() if (p / TIMESERIES_FILE).is_file())
+    if not found:
+        raise ValueError(f"{folder} holds no run folder (none has a {TIMESERIES_FILE})")
+    return write_compare_report({p.name: load_run(p) for p in found}, folder, title)
+
+
 #: worst runs of a Monte Carlo study simulated again for its report.html
 MONTECARLO_TABS = 3
 
