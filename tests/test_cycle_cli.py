@@ -51,13 +51,34 @@ def test_cycle_refuses_bad_input(tmp_path, capsys):
 
 def test_cycle_closed_loop_writes_a_run_folder_per_controller(tmp_path, capsys):
     args = ["cycle", "--out", str(tmp_path), "--grid", "300", "--dt", "1e-3"]
-    assert main([*args, "--closed-loop", "csmc", "--cycles", "1"]) == 0
+    assert main([*args, "--closed-loop", "csmc", "--compensated", "--cycles", "1"]) == 0
     text = capsys.readouterr().out
     assert "| csmc | drive |" in text and "thermally sustainable" in text
+    assert "| csmc | compensated drive |" in text
     folder = tmp_path / "closed-loop"
     assert (folder / "csmc" / "timeseries.csv").exists()
+    assert (folder / "csmc-compensated-drive" / "timeseries.csv").exists()
     rows = json.loads((folder / "closed_loop.json").read_text())["runs"]
     assert rows[0]["controller"] == "csmc" and rows[0]["continuous_current_A"] > 0
+    assert [r["loop"] for r in rows] == ["drive", "compensated drive"]
+    assert "notch_frequency_Hz" not in rows[0] and 100 < rows[1]["notch_frequency_Hz"] < 130
     data = json.loads((tmp_path / "cycle.json").read_text())
     assert 0 < data["thermal"]["sustainable_torque_share"] < 1
     assert main([*args, "--closed-loop", "csmc:k"]) == 2
+
+
+def test_cycle_closed_loop_alone_runs_the_default_controllers(monkeypatch, tmp_path):
+    import deltarobot.cycle.closed_loop as cl
+
+    seen = []
+    monkeypatch.setattr(
+        cl,
+        "track_cycle",
+        lambda plan, controllers, *a, **k: seen.append((list(controllers), k["loop"])) or [],
+    )
+    args = ["cycle", "--out", str(tmp_path), "--grid", "100", "--dt", "1e-3"]
+    assert main([*args, "--closed-loop", "--torque-mode"]) == 0
+    assert seen == [
+        (list(cl.DEFAULT_CONTROLLERS), "drive"),
+        (list(cl.DEFAULT_CONTROLLERS), "torque mode"),
+    ]

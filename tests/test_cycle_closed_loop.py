@@ -8,13 +8,19 @@ import pytest
 import deltarobot as dr
 from deltarobot.cycle import plan_cycle, plan_table
 from deltarobot.cycle.closed_loop import (
+    COMPENSATED,
+    DEFAULT_CONTROLLERS,
     PlanTrajectory,
     _settling,
     closed_loop_table,
+    cycle_scenario,
+    gear_notch,
     parse_controller,
     track_cycle,
 )
 from deltarobot.cycle.thermal import thermal
+from deltarobot.dynamics import RigidModel
+from deltarobot.scenarios import DelayCompensation
 
 
 @pytest.fixture(scope="module")
@@ -56,7 +62,7 @@ def test_parse_controller():
 
 def test_fast_computed_torque_settles_the_place_point_in_torque_mode(plan, tmp_path):
     rows = track_cycle(
-        plan, ["computed-torque:kp=40000:kd=400"], tmp_path, dwell=0.1, torque_mode=True
+        plan, ["computed-torque:kp=40000:kd=400"], tmp_path, dwell=0.1, loop="torque mode"
     )
     row = rows[0]
     assert row["loop"] == "torque mode"
@@ -83,3 +89,48 @@ def test_thermal_rms_is_that_of_the_plan(plan):
     # resting the dwell it names brings the worst joint's RMS current to the rating
     rested = thermal(plan.with_dwell(th["sustainable_dwell_s"]))
     assert max(rested["rms_current_A"]) == pytest.approx(th["continuous_current_A"], rel=1e-3)
+
+
+def test_the_compensated_drive_is_the_compensated_scenarios_set_up(plan):
+    held = plan.with_dwell(0.1)
+    plain = cycle_scenario(held, "dob-csmc", cycles=1)
+    comp = cycle_scenario(held, "dob-csmc", cycles=1, compensated=True)
+    ref = dr.load_scenario(COMPENSATED)
+    assert plain.drive.notch_frequency == 0.0
+    assert plain.delay_compensation is DelayCompensation.NONE and not plain.gear_compensation
+    assert comp.delay_compensation is ref.delay_compensation is DelayCompensation.ALIGN
+    assert comp.gear_compensation and ref.gear_compensation
+    assert comp.drive.notch_damping == ref.drive.notch_damping
+    same = {"notch_frequency": 0.0, "notch_damping": plain.drive.notch_damping}
+    assert comp.drive.replace(**same) == plain.drive  # the same drive otherwise
+    # the notch at the gear's mode of the plan's robot at the place point, by hand
+    q = plan.states(np.array([plan.moves[0].duration]))["q"][0]
+    m, _, _ = RigidModel(plan.robot).terms(q, np.zeros(3))
+    link = np.mean(np.diag(m)) - plan.robot.motor_inertia
+    drive = dr.drive_preset("maxon-re40-precision")
+    jm = drive.rotor_inertia * drive.ratio**2
+    f0 = np.sqrt(drive.stiffness * (1 / jm + 1 / link)) / (2 * np.pi)
+    assert comp.drive.notch_frequency == pytest.approx(f0, rel=1e-12) == gear_notch(plan)
+    # lower than the home pose's 126.6 Hz: the arm is heavier to turn at the place point
+    assert 100.0 < f0 < ref.drive.notch_frequency
+    with pytest.raises(ValueError, match="torque_mode"):
+        cycle_scenario(held, "csmc", cycles=1, compensated=True, torque_mode=True)
+    with pytest.raises(ValueError, match="loop must be one of"):
+        track_cycle(plan, ["csmc"], loop="ideal")
+    assert DEFAULT_CONTROLLERS[0] == "dob-csmc" and {"csmc", "anftsmc"} <= set(DEFAULT_CONTROLLERS)
+
+
+def test_dob_csmc_on_the_compensated_drive_settles_where_csmc_on_the_drive_does_not(plan):
+    """The plan at full torque, 0.3 s at rest at each end: on the plain drive CSMC does not
+    settle to 0.1 mm (it chatters against the gear's mode); DOB-CSMC on the compensated drive
+    settles to it (in some 0.19 s), and stays more than ten times closer in the last half
+    of the rest."""
+    (csmc,) = track_cycle(plan, ["csmc"], dwell=0.3, cycles=2)
+    (dob,) = track_cycle(plan, ["dob-csmc"], dwell=0.3, cycles=2, loop="compensated drive")
+    assert dob["loop"] == "compensated drive" and csmc["loop"] == "drive"
+    assert dob["notch_frequency_Hz"] == pytest.approx(gear_notch(plan))
+    assert csmc["settle_0.1mm_s"] is None and csmc["residual_vibration_mm"] > 1.0
+    assert dob["settle_0.1mm_s"] is not None and 0.05 < dob["settle_0.1mm_s"] < 0.3
+    assert dob["residual_vibration_mm"] < 0.5  # the last half of the rest: the tail of it
+    assert 10 * dob["residual_vibration_mm"] < csmc["residual_vibration_mm"]
+    assert max(dob["rms_current_A"]) < max(csmc["rms_current_A"])

@@ -94,10 +94,19 @@ def register(subparsers: Any) -> None:
     p.add_argument(
         "--closed-loop",
         metavar="C1,C2",
+        nargs="?",
+        const="default",
         default="",
-        help="track the plan with these controllers on the drive (e.g. csmc,anftsmc,"
-        "computed-torque,computed-torque:kp=40000:kd=400); one run folder each under "
-        "OUT/closed-loop",
+        help="track the plan with these controllers on the drive (e.g. dob-csmc,csmc,"
+        "computed-torque:kp=40000:kd=400; alone or 'default': dob-csmc, dob-anftsmc, "
+        "tde-nftsmc, super-twisting, tv-nftsmc, csmc, anftsmc, computed-torque and "
+        "computed-torque:kp=40000:kd=400); one run folder each under OUT/closed-loop",
+    )
+    p.add_argument(
+        "--compensated",
+        action="store_true",
+        help="closed loop: also run each controller on the compensated drive (delay and gear "
+        "compensation, the notch at the gear's mode, as thesis-circle-drive-compensated)",
     )
     p.add_argument(
         "--torque-mode",
@@ -107,8 +116,8 @@ def register(subparsers: Any) -> None:
     p.add_argument(
         "--settle-dwell",
         type=positive_float,
-        default=0.15,
-        help="closed loop: rest at pick and place in which settling is measured [s] (default 0.15)",
+        default=0.3,
+        help="closed loop: rest at pick and place in which settling is measured [s] (default 0.3)",
     )
     p.add_argument(
         "--cycles", type=int_at_least(1), default=3, help="closed loop: cycles to run (default 3)"
@@ -197,7 +206,11 @@ def run_cycle(args: argparse.Namespace) -> int:
         "speed_limit": args.speed_limit,
         "grid": args.grid,
     }
-    controllers = [c.strip() for c in args.closed_loop.split(",") if c.strip()]
+    controllers = [c.strip() for c in (args.closed_loop or "").split(",") if c.strip()]
+    if controllers == ["default"]:
+        from ..cycle.closed_loop import DEFAULT_CONTROLLERS
+
+        controllers = list(DEFAULT_CONTROLLERS)
     try:
         for spec in controllers:  # before any work
             parse_controller(spec)
@@ -258,18 +271,19 @@ def run_cycle(args: argparse.Namespace) -> int:
         from ..cycle.closed_loop import closed_loop_table, track_cycle, write_closed_loop
 
         folder = Path(args.out) / "closed-loop"
-        modes = (False, True) if args.torque_mode else (False,)
+        loops = ["drive"] + ["compensated drive"] * args.compensated
+        loops += ["torque mode"] * args.torque_mode
         try:
             rows = [
                 row
-                for mode in modes
+                for loop in loops
                 for row in track_cycle(
                     plan,
                     controllers,
                     folder,
                     dwell=args.settle_dwell,
                     cycles=args.cycles,
-                    torque_mode=mode,
+                    loop=loop,
                 )
             ]
         except ValueError as exc:

@@ -31,7 +31,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from .._atomic import write_text
 from ..disturbances import ModelMismatch
-from ..drive import drive_preset
+from ..drive import Drive, drive_preset
+from ..dynamics import RigidModel
 from ..run_folder import write_json
 from ..scenarios import ControllerModel, load_scenario
 from ..sim import simulate
@@ -40,6 +41,23 @@ from .plan import CyclePlan
 FloatArray = NDArray[np.float64]
 #: settling tolerances [m]
 TOLERANCES = (1e-4, 5e-5)
+#: the built-in scenario whose compensation and notch width the compensated drive takes
+COMPENSATED = "thesis-circle-drive-compensated"
+#: ``deltarobot cycle --closed-loop`` without a list: the controllers for the real drive
+#: first, then the thesis's and computed torque for comparison
+DEFAULT_CONTROLLERS = (
+    "dob-csmc",
+    "dob-anftsmc",
+    "tde-nftsmc",
+    "super-twisting",
+    "tv-nftsmc",
+    "csmc",
+    "anftsmc",
+    "computed-torque",
+    "computed-torque:kp=40000:kd=400",
+)
+#: the loops a row can name
+LOOPS = ("drive", "compensated drive", "torque mode")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -81,18 +99,48 @@ def parse_controller(spec: str) -> tuple[str, dict[str, float]]:
     return name.strip(), gains
 
 
+def gear_notch(plan: CyclePlan, drive: Drive | None = None) -> float:
+    """The gear's mode at the place point [Hz]: ``drive.gear_frequency(J_l)`` (the plan's
+    drive by default) with ``J_l`` the mean over the joints of the diagonal of the rigid
+    model's mass matrix there, payload on, without the robot's own ``motor_inertia`` (as
+    docs/drive.md takes the home pose's for ``thesis-circle-drive-compensated``)."""
+    drive = drive_preset(plan.limits.preset) if drive is None else drive
+    q = plan.states(np.array([plan.moves[0].duration]))["q"][0]
+    m, _, _ = RigidModel(plan.robot).terms(q, np.zeros(3))
+    link = float(np.mean(np.diag(m))) - plan.robot.motor_inertia
+    return drive.gear_frequency(link)
+
+
 def cycle_scenario(
-    plan: CyclePlan, controller: str, *, cycles: int, torque_mode: bool = False
+    plan: CyclePlan,
+    controller: str,
+    *,
+    cycles: int,
+    torque_mode: bool = False,
+    compensated: bool = False,
 ) -> Any:
     """The closed-loop scenario of ``plan`` (module docs) with ``controller`` (a name, or
     ``name:key=value...`` with gains), ``cycles`` cycles long (at least 2.5 s, the run
     metrics' window). ``torque_mode``: the reference loop without the drive chain, an
     ideal torque source within ``N k_t i_peak`` with the drive's rotor on the link (the
-    same delay, no gear, no encoder)."""
+    same delay, no gear, no encoder). ``compensated``: the drive with delay and gear
+    compensation and the notch at :func:`gear_notch` (module docs)."""
+    if torque_mode and compensated:
+        raise ValueError("the compensated drive is a drive: not with torque_mode")
     name, gains = parse_controller(controller)
     base = load_scenario("thesis-circle-drive")
     lim = plan.limits
     drive = drive_preset(lim.preset)
+    extra: dict[str, Any] = {}
+    if compensated:
+        comp = load_scenario(COMPENSATED)
+        drive = drive.replace(
+            notch_frequency=gear_notch(plan, drive), notch_damping=comp.drive.notch_damping
+        )
+        extra = {
+            "delay_compensation": comp.delay_compensation,
+            "gear_compensation": comp.gear_compensation,
+        }
     n = max(cycles, math.ceil(2.5 / plan.cycle_time))
     # the scenario's robot is the controller's model: with the payload and the rotor;
     # on the drive the plant gets its own rotor back through the mismatch's inertia scale
@@ -110,7 +158,9 @@ def cycle_scenario(
         controller_model=ControllerModel.RIGID,
         torque_limit=drive.ratio * drive.torque_constant * drive.peak_current,
         duration=math.ceil(n * plan.cycle_time / base.dt) * base.dt,
-        description=f"pick-and-place cycle of {plan.robot.name} on {lim.preset}",
+        description=f"pick-and-place cycle of {plan.robot.name} on {lim.preset}"
+        + (", compensated" if compensated else ""),
+        **extra,
     )
     return sc.with_controller(name, **gains)
 
@@ -177,24 +227,33 @@ def track_cycle(
     controllers: list[str],
     out: str | Path | None = None,
     *,
-    dwell: float = 0.15,
+    dwell: float = 0.3,
     cycles: int = 3,
-    torque_mode: bool = False,
+    loop: str = "drive",
 ) -> list[dict[str, Any]]:
     """Track ``plan`` (with a rest of ``dwell`` [s] at each end) with each of
-    ``controllers`` (names, or ``name:key=value...``); one row of :func:`cycle_metrics`
-    each, and a run folder ``out/<controller>`` each when ``out`` is given."""
+    ``controllers`` (names, or ``name:key=value...``) on ``loop`` (one of :data:`LOOPS`);
+    one row of :func:`cycle_metrics` each, and a run folder ``out/<controller>[-loop]``
+    each when ``out`` is given."""
+    if loop not in LOOPS:
+        raise ValueError(f"loop must be one of {', '.join(LOOPS)}, got {loop!r}")
     held = plan.with_dwell(dwell)
     rows = []
     for spec in controllers:
-        sc = cycle_scenario(held, spec, cycles=cycles, torque_mode=torque_mode)
+        sc = cycle_scenario(
+            held,
+            spec,
+            cycles=cycles,
+            torque_mode=loop == "torque mode",
+            compensated=loop == "compensated drive",
+        )
         result = simulate(sc)
-        loop = "torque mode" if torque_mode else "drive"
         row = {"controller": spec, "loop": loop, **cycle_metrics(result, held)}
+        if sc.drive.notch_frequency > 0:
+            row["notch_frequency_Hz"] = sc.drive.notch_frequency
         if out is not None:
-            folder = spec.replace(":", "_").replace("=", "-") + (
-                "-torque-mode" if torque_mode else ""
-            )
+            tail = "" if loop == "drive" else "-" + loop.replace(" ", "-")
+            folder = spec.replace(":", "_").replace("=", "-") + tail
             result.save(Path(out) / folder)
         rows.append(row)
     return rows
