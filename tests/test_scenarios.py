@@ -5,6 +5,7 @@ import tomllib
 import pytest
 
 import deltarobot as dr
+from deltarobot.control import SwitchingKind
 from deltarobot.errors import ScenarioError
 from deltarobot.scenarios import builtin_names, load_scenario, scenario_from_dict
 
@@ -73,3 +74,14 @@ def test_malformed_file_and_unknown_name(tmp_path):
         load_scenario(bad)
     with pytest.raises(ScenarioError, match="no scenario 'nope'"):
         load_scenario("nope")
+
+
+def test_epsilon_is_the_switching_parameter_in_with_controller_and_toml():
+    sc = load_scenario("thesis-circle").with_controller("csmc", epsilon=50.0)
+    assert sc.controller.gains.switching.kind is SwitchingKind.ARCTAN  # the kind kept
+    assert sc.controller.gains.switching.parameter == 50.0
+    data = tomllib.loads(load_scenario("thesis-circle").to_toml())
+    data["controller"]["gains"] = {"epsilon": 0.004}
+    assert scenario_from_dict(data, "file").controller.gains.switching.parameter == 0.004
+    with pytest.raises(ScenarioError, match=r"epsilon for 'anftsmc': tanh switching ε must be > 0"):
+        load_scenario("thesis-circle").with_controller("anftsmc", epsilon=0.0)

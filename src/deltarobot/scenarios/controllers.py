@@ -30,7 +30,8 @@ def gain_names(name: str) -> frozenset[str]:
 
 
 def build_controller(name: str, gains: dict[str, Any] | None = None) -> CompiledController:
-    """Built-in controller ``name`` with ``gains`` overriding fields of its gain set.
+    """Built-in controller ``name`` with ``gains`` overriding fields of its gain set;
+    ``epsilon`` is the switching function's parameter (its kind kept), as in the studies.
 
     Raises
     ------
@@ -41,6 +42,12 @@ def build_controller(name: str, gains: dict[str, Any] | None = None) -> Compiled
     if not gains:
         return ctrl
     fields = {f.name for f in dataclasses.fields(ctrl.gains)}
+    gains = dict(gains)
+    if "epsilon" in gains and "switching" in fields:  # the switching parameter, kind kept
+        try:
+            gains["switching"] = control.Switching(ctrl.gains.switching.kind, gains.pop("epsilon"))
+        except ValueError as exc:
+            raise ScenarioError(f"controller.gains.epsilon for {name!r}: {exc}") from None
     unknown = set(gains) - fields
     if unknown:
         raise ScenarioError(
