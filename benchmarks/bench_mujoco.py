@@ -8,7 +8,11 @@ run and on the same model:
 * ``MujocoPlant.step(tau, timestep)`` from a Python loop (torques written, state
   read back through index arrays);
 * the same with a PD law in plain Python floats computing ``tau`` each step, a
-  stand-in for a cheap controller.
+  stand-in for a cheap controller;
+* the closed loop of ``simulate()`` on the MuJoCo plant (``thesis-circle-digital``:
+  ANFTSMC sampled at 1 kHz over 0.25 ms physics; and ``thesis-circle-drive-compensated``,
+  DOB-CSMC with the drive chain), one compiled kernel that calls ``mj_step`` itself, beside
+  ``mj_step(m, d, N)`` of the same number of physics steps on the same model.
 
 Each row is the best of several samples taken in turns over all rows, which keeps a
 busy moment of a shared machine from spoiling one row. Run:
@@ -89,6 +93,34 @@ def bench(robot_name: str, seconds: float, repeats: int) -> list[tuple[str, floa
     return [(c[0], c[1], c[2], b) for c, b in zip(cases, best, strict=True)]
 
 
+def closed_loop(repeats: int) -> list[tuple[str, int, float, float]]:
+    """Per scenario: the physics steps, the best loop time of ``simulate()`` [s] and the
+    best ``mj_step(m, d, N)`` of as many steps on the same model [s], taken in turns."""
+    import dataclasses
+
+    import mujoco
+
+    from deltarobot import load_scenario, simulate
+    from deltarobot.scenarios import PlantKind
+
+    rows = []
+    for name in ("thesis-circle-digital", "thesis-circle-drive-compensated"):
+        sc = dataclasses.replace(load_scenario(name), plant=PlantKind.MUJOCO, duration=2.0)
+        simulate(sc)  # compiled (or loaded from the cache) before timing
+        n = round(sc.duration / sc.plant_timestep)
+        plant = MujocoPlant(sc.mismatch.apply(sc.robot), timestep=sc.plant_timestep)
+        q0 = simulate(dataclasses.replace(sc, duration=0.01)).q[0]
+        loop = raw = float("inf")
+        for _ in range(repeats):
+            loop = min(loop, simulate(sc).info["loop_time_s"])
+            plant.reset(q0, np.zeros(3))
+            t0 = time.perf_counter()
+            mujoco.mj_step(plant.model, plant.data, n)
+            raw = min(raw, time.perf_counter() - t0)
+        rows.append((name, n, loop, raw))
+    return rows
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--preset", default="thesis", choices=presets.NAMES)
@@ -109,6 +141,12 @@ def main() -> None:
         print(
             f"{integ:10s} {ts * 1e3:5.2f}ms  {label:24s} {per * 1e6:9.1f} {per / ts * 1e3:9.1f}"
             f"   x{ratio:.2f} of C"
+        )
+    print("\nclosed loop of simulate() on the MuJoCo plant (controller at 1 kHz, physics 0.25 ms)")
+    for name, n, loop, raw in closed_loop(max(3, args.repeats // 3)):
+        print(
+            f"{name:32s} {n} steps: loop {loop * 1e3:7.1f} ms   mj_step(m, d, {n}) "
+            f"{raw * 1e3:7.1f} ms   x{loop / raw:.2f} of C"
         )
 
 

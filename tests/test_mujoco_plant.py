@@ -3,14 +3,17 @@ the exact rigid model (RigidModel) on the same open-loop torques."""
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
 import json
+import math
 import subprocess
 import sys
 
 import numpy as np
 import pytest
 
+import deltarobot as dr
 from deltarobot import RigidModel, forward_kinematics, inverse_kinematics, presets
 from deltarobot.errors import MissingExtraError, SimulationDivergedError
 from deltarobot.plants import mujoco as mjplant
@@ -252,3 +255,41 @@ def test_cli_rejects_a_timestep_that_does_not_divide_the_hold(capsys):
     rc = main(["validate-plant", "--duration", "0.01", "--timestep", "0.0003"])
     assert rc == 2
     assert "timestep" in capsys.readouterr().err
+
+
+@needs_mujoco
+def test_compiled_code_steps_the_engine_as_mujoco_does(robot):
+    """The simulator's loop calls mj_step through its address (plants/_engine.py): the
+    same steps as MuJoCo's own Python binding, bit for bit."""
+    import mujoco
+
+    from deltarobot._jit import njit
+    from deltarobot.plants._engine import mj_step
+
+    @njit
+    def steps(eng, tau, n):
+        for _ in range(n):
+            for j in range(3):
+                eng.qfrc[eng.dadr[j]] = tau[j]
+            mj_step(eng.step, eng.model, eng.data)
+
+    a, b = mjplant.MujocoPlant(robot), mjplant.MujocoPlant(robot)
+    tau = np.array([0.4, -0.2, 0.3])
+    steps(a.engine(), tau, 200)
+    for _ in range(200):
+        b.data.qfrc_applied[b._dadr] = tau
+        mujoco.mj_step(b.model, b.data)
+    np.testing.assert_array_equal(a.data.qpos, b.data.qpos)
+    assert a.time == b.time == pytest.approx(200 * a.timestep)
+
+
+@needs_mujoco
+def test_a_blow_up_on_the_mujoco_plant_is_a_divergence():
+    sc = dataclasses.replace(
+        dr.load_scenario("thesis-circle"),
+        plant=dr.scenarios.PlantKind.MUJOCO,
+        duration=0.2,
+        torque_limit=math.inf,
+    ).with_controller("pd", kp=1e9, kd=1e7)
+    with pytest.raises(SimulationDivergedError, match="diverged at t = "):
+        dr.simulate(sc)

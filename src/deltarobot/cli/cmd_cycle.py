@@ -290,8 +290,9 @@ def run_cycle(args: argparse.Namespace) -> int:
             raise InvalidInputError(str(exc)) from exc
         write_closed_loop(folder, rows)
         print(closed_loop_table(rows))
-        from ..web.reports import html_or_note, write_folders_report
+        if rows:  # one tab per run folder the closed loop wrote
+            from ..web.reports import html_or_note, write_folders_report
 
-        print(html_or_note(write_folders_report, folder, "the cycle in closed loop"))
+            print(html_or_note(write_folders_report, folder, "the cycle in closed loop"))
     print(f"wrote {Path(args.out) / 'cycle.json'}, plan.csv, report.md")
     return 0

@@ -29,6 +29,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..errors import SimulationDivergedError
 from ..kinematics import as_vectors, inverse_kinematics, kinematic_state
 from ..robot import DeltaRobot
+from ._engine import Engine, mj_step_address
 from ._mjcf import (
     _MIN_MASS,
     DEFAULT_INTEGRATOR,
@@ -138,6 +139,7 @@ class MujocoPlant:
         self._warn_acc = self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC]
         self._warn_vel = self.data.warning[mujoco.mjtWarning.mjWARN_BADQVEL]
         self._nsub: dict[float, int] = {}
+        self._mj_step_address: int | None = None
         self.payload = 0.0
         self.reset(self._layout.theta_build, np.zeros(3))
 
@@ -246,7 +248,7 @@ class MujocoPlant:
             raise ValueError(f"tau must hold 3 joint torques [N m], got {tau!r}") from None
         self._mj_step(self.model, self.data, n)
         # MuJoCo resets the data and counts a warning when the state blows up
-        if self._warn_acc.number or self._warn_vel.number:
+        if self.diverged():
             raise SimulationDivergedError(
                 f"MuJoCo found an unstable simulation of {self.robot.name!r} (non-finite or "
                 f"huge accelerations or velocities) with tau = {np.asarray(tau).tolist()} N m "
@@ -266,6 +268,25 @@ class MujocoPlant:
             )
         self._nsub[dt] = n
         return n
+
+    def engine(self) -> Engine:
+        """This plant as the compiled closed loop takes it (:class:`~._engine.Engine`):
+        the engine's addresses and views of its arrays, valid while the plant lives."""
+        if self._mj_step_address is None:
+            self._mj_step_address = mj_step_address(self._mujoco)
+        return Engine(
+            self._mj_step_address, self.model._address, self.data._address,
+            self._qpos, self._qvel, self._qfrc,
+            self._qadr.astype(np.int64), self._dadr.astype(np.int64), self._free_qadr,
+            self.model.body_mass, self.model.body_inertia, self._platform_body,
+            float(self.robot.m_platform), self._platform_mass0, self._platform_inertia0,
+            _MIN_MASS,
+        )  # fmt: skip
+
+    def diverged(self) -> bool:
+        """Whether MuJoCo has met a non-finite or huge acceleration or velocity since the
+        last :meth:`reset` (it then resets its state itself)."""
+        return bool(self._warn_acc.number or self._warn_vel.number)
 
     # -- inspection -------------------------------------------------------------------
 

@@ -127,7 +127,8 @@ class RayBackend:
             if address:
                 ray.init(address=address, log_to_driver=False)
             else:
-                ray.init(
+                ray.init(  # "local": a new Ray even where `ray start` left a cluster
+                    address="local",
                     num_cpus=num_cpus or os.cpu_count() or 1,
                     include_dashboard=False,
                     log_to_driver=False,
