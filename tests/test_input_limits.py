@@ -212,3 +212,14 @@ def test_cli_short_duration_message(capsys):
         main(["run", "--duration", "1"])
     err = capsys.readouterr().err
     assert "argument --duration: 1 s is too short: the metrics are over t >= 2 s" in err
+
+
+@pytest.mark.parametrize("command", ["workspace", "torques", "cycle"])
+@pytest.mark.parametrize("below", [False, True])
+def test_an_output_path_that_is_a_file_is_refused_before_the_work(command, below, tmp_path, capsys):
+    (tmp_path / "file").write_text("not a folder\n")
+    out = tmp_path / "file" / "x" if below else tmp_path / "file"
+    assert main([command, "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err.startswith(f"deltarobot {command}: error: ") and "is a file" in err
+    assert (tmp_path / "file").read_text() == "not a folder\n"

@@ -19,6 +19,7 @@ from .. import presets
 from ..cycle.gate import ADEPT_HEIGHT, ADEPT_WIDTH
 from ..drive import DRIVE_NAMES, drive_preset
 from ..errors import InvalidInputError
+from ..report.outputs import check_folder
 from ._args import (
     add_command,
     finite_float,
@@ -198,6 +199,7 @@ def run_cycle(args: argparse.Namespace) -> int:
         "grid": args.grid,
     }
     controllers = [c.strip() for c in args.closed_loop.split(",") if c.strip()]
+    check_folder(args.out)  # before the work: an unusable folder is reported at once
     try:
         for spec in controllers:  # before any work
             parse_controller(spec)

@@ -193,9 +193,11 @@ def run_workspace(args: argparse.Namespace) -> int:
     volume, or largest radius for --height). Writes workspace_slices.png,
     workspace_samples.png and workspace.json into --out and prints the summary.
     """
+    from ..report.outputs import check_folder
     from ..report.workspace_figures import plot_workspace
     from ..workspace import DEFAULT_CONDITION_MAX, analyse_workspace
 
+    check_folder(args.out)  # before the work: an unusable folder is reported at once
     robot = presets.get(args.preset)
     kmax = DEFAULT_CONDITION_MAX if args.condition_max is None else args.condition_max
     ws = analyse_workspace(

@@ -38,9 +38,11 @@ def run_torques(args: argparse.Namespace) -> int:
     """
     from ..dynamics import LumpedModel, RigidModel
     from ..references import joint_reference
+    from ..report.outputs import check_folder
     from ..report.torques_figure import torques_figure
     from ..trajectories import Circle
 
+    check_folder(args.out)  # before the work: an unusable folder is reported at once
     robot = presets.get(args.preset)
     t = np.linspace(0.0, 2.0, args.samples)
     ref = joint_reference(robot, Circle(), t)
