@@ -56,3 +56,37 @@ def test_simulate_checks_the_scenario_it_is_given(base):
     object.__setattr__(broken, "duration", -1.0)
     with pytest.raises(ScenarioError, match="duration"):
         dr.simulate(broken)
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["sweep", "--grid", "k=1:2:10000000000"],  # one axis: its values alone
+        ["sweep", "--grid", "k=1:2:100000", "--grid", "eta=1:2:100000"],  # the product
+        ["workspace", "--resolution", "100000"],
+        ["torques", "--samples", str(10**12)],
+        ["cycle", "--dt", "1e-12"],  # plan.csv's rows, after planning, before writing
+    ],
+)
+def test_grids_samples_and_tables_are_checked_before_allocating(
+    argv, tmp_path, capsys, monkeypatch
+):
+    monkeypatch.setenv(budget.BUDGET_VARIABLE, "2G")
+    from deltarobot.cli import main
+
+    assert main([*argv, "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err.startswith(f"deltarobot {argv[0]}: error: ") and "more than the budget" in err
+    assert not (tmp_path / "out" / "plan.csv").exists()
+
+
+def test_the_api_checks_a_workspace_and_a_grid(monkeypatch):
+    from deltarobot.studies import parse_grid
+    from deltarobot.workspace import analyse_workspace
+
+    monkeypatch.setenv(budget.BUDGET_VARIABLE, "2G")
+    with pytest.raises(ResourceError, match="resolution 2000"):
+        analyse_workspace(dr.presets.thesis(), resolution=2000)
+    with pytest.raises(ResourceError, match="100,000,000 points"):
+        parse_grid(["k=1:2:10000", "eta=1:2:10000"])
+    assert len(parse_grid(["k=1:2:100", "eta=1:2:100"])) == 2

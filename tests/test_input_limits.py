@@ -223,3 +223,10 @@ def test_an_output_path_that_is_a_file_is_refused_before_the_work(command, below
     err = capsys.readouterr().err.strip().splitlines()[-1]
     assert err.startswith(f"deltarobot {command}: error: ") and "is a file" in err
     assert (tmp_path / "file").read_text() == "not a folder\n"
+
+
+def test_cycle_grid_is_bounded(capsys):
+    with pytest.raises(SystemExit) as info:
+        main(["cycle", "--out", "x", "--grid", str(10**9)])
+    assert info.value.code == 2
+    assert "argument --grid: must be an integer in [20, 200000]" in capsys.readouterr().err

@@ -137,6 +137,17 @@ def int_at_least(low: int) -> Callable[[str], int]:
     return convert
 
 
+def int_within(low: int, high: int) -> Callable[[str], int]:
+    """A converter to an integer in ``[low, high]``."""
+
+    def convert(text: str) -> int:
+        value = _int(text)
+        return int(_checked(lambda: _validate.integer(value, "", low=low, high=high)))
+
+    convert.__name__ = f"integer_from_{low}_to_{high}"
+    return convert
+
+
 #: an integer >= 1 (a count of runs, of samples)
 positive_int = int_at_least(1)
 

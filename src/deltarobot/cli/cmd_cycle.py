@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from .. import presets
+from ..budget import check_memory
 from ..cycle.gate import ADEPT_HEIGHT, ADEPT_WIDTH
 from ..drive import DRIVE_NAMES, drive_preset
 from ..errors import InvalidInputError
@@ -25,12 +26,17 @@ from ._args import (
     finite_float,
     float_within,
     int_at_least,
+    int_within,
     nonnegative_float,
     positive_float,
 )
 
 #: the drive each robot preset runs on by default
 DEFAULT_DRIVES = {"thesis": "maxon-re40-precision", "autonox-rl5-1450": "am8063-planetary"}
+#: the most TOPP-RA intervals per move (--grid): far finer than the plan needs
+MAX_GRID = 200_000
+#: about what one row of plan.csv takes while it is made (its 23 columns and the states)
+PLAN_ROW_BYTES = 8 * 64
 
 
 def register(subparsers: Any) -> None:
@@ -67,9 +73,9 @@ def register(subparsers: Any) -> None:
         p.add_argument(flag, type=convert, default=default, help=text + shown)
     p.add_argument(
         "--grid",
-        type=int_at_least(20),
+        type=int_within(20, MAX_GRID),
         default=4000,
-        help="TOPP-RA intervals per move (default 4000)",
+        help=f"TOPP-RA intervals per move, 20 to {MAX_GRID:,} (default 4000)",
     )
     p.add_argument(
         "--dt", type=positive_float, default=1e-4, help="plan.csv step [s] (default 1e-4)"
@@ -207,6 +213,8 @@ def run_cycle(args: argparse.Namespace) -> int:
     except (ValueError, RuntimeError) as exc:
         raise InvalidInputError(str(exc)) from exc
     base = baselines(tuple(m.path for m in plan.moves))  # type: ignore[arg-type]
+    rows = math.ceil(plan.cycle_time / args.dt) + 1
+    check_memory(PLAN_ROW_BYTES * rows, f"plan.csv at --dt {args.dt:g} s", "give a larger --dt")
     data = write_outputs(plan, args.out, robot.name, base, dt=args.dt)
     print(
         f"deltarobot cycle: {robot.name} on {name}, payload {args.payload:g} kg, gate "

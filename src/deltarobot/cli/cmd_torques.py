@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from .. import presets
+from ..budget import check_memory
 from ._args import add_command, add_preset_option, int_at_least
 
 
@@ -43,6 +44,8 @@ def run_torques(args: argparse.Namespace) -> int:
     from ..trajectories import Circle
 
     check_folder(args.out)  # before the work: an unusable folder is reported at once
+    # each sample: the reference, both models' torques and their temporaries
+    check_memory(8 * 256 * args.samples, f"--samples {args.samples:,}", "give fewer samples")
     robot = presets.get(args.preset)
     t = np.linspace(0.0, 2.0, args.samples)
     ref = joint_reference(robot, Circle(), t)

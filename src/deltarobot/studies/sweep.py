@@ -26,6 +26,7 @@ from typing import Any
 
 import numpy as np
 
+from ..budget import check_memory
 from ..scenarios import Scenario
 from . import store as _store
 from .backends import Backend
@@ -47,6 +48,10 @@ class Axis:
     key: str
     values: tuple[float, ...]
     log: bool = False
+
+
+#: about what one grid point takes while a sweep runs (its gains, its row of results)
+POINT_BYTES = 2048
 
 
 def parse_axis(text: str) -> Axis:
@@ -79,6 +84,7 @@ def parse_axis(text: str) -> Axis:
             ) from None
         if n < 1:
             raise StudyError(f"--grid {key}={spec}: N must be >= 1, got {n}")
+        check_memory(8 * n, f"--grid {key}={spec}", "give fewer points N")
         if a > b:
             raise StudyError(f"--grid {key}={spec}: the start A must be <= the end B")
         if log:
@@ -105,6 +111,8 @@ def parse_grid(items: Sequence[str]) -> tuple[Axis, ...]:
     axes = tuple(parse_axis(t) for t in items)
     if not axes:
         raise StudyError("give at least one --grid KEY=SPEC")
+    n = math.prod(len(a.values) for a in axes)
+    check_memory(POINT_BYTES * n, f"a --grid of {n:,} points", "give fewer points per axis")
     keys = [a.key for a in axes]
     dup = sorted({k for k in keys if keys.count(k) > 1})
     if dup:

@@ -7,10 +7,14 @@ from typing import Any
 import numpy as np
 
 from .._validate import integer
+from ..budget import check_memory
 from ..robot import DeltaRobot
 from .cylinder import DEFAULT_CONDITION_MAX, _analyse_cylinder, check_criterion
 from .points import FloatArray, _evaluate, sample_joint_space
 from .results import Workspace
+
+#: about what one sampled point takes with its temporaries (pose, angles, J, κ, masks)
+POINT_BYTES = 256
 
 
 def analyse_workspace(
@@ -55,6 +59,12 @@ def analyse_workspace(
     check_criterion(condition_max, min_radius, height)
     integer(resolution, "resolution", low=4)
     integer(slice_resolution, "slice_resolution", low=4)
+    points = resolution**3 + joint_samples**3 + layers * angles * radial + 2 * slice_resolution**2
+    check_memory(
+        POINT_BYTES * points,
+        f"the workspace analysis at resolution {resolution} ({resolution**3:,} grid points)",
+        "give a smaller resolution",
+    )
     _, samples_p, samples_cond = sample_joint_space(robot, joint_samples)
     cylinder, layer_z, rho = _analyse_cylinder(
         robot, condition_max, min_radius, height, layers, angles, radial, samples_p
