@@ -230,3 +230,10 @@ def test_cycle_grid_is_bounded(capsys):
         main(["cycle", "--out", "x", "--grid", str(10**9)])
     assert info.value.code == 2
     assert "argument --grid: must be an integer in [20, 200000]" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), -1.0])
+def test_a_disturbance_scale_that_is_not_finite_is_refused(value):
+    # NaN used to pass the `< 0` check and then `scale > 0`: the run had no disturbance
+    with pytest.raises(ScenarioError, match=r"disturbance.thesis_scale .*must be a finite number"):
+        dr.scenarios.scenario_from_dict({"disturbance": {"thesis_scale": value}})

@@ -42,7 +42,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import presets, trajectories
-from .._validate import is_real
+from .._validate import is_real, real
 from ..disturbances import ModelMismatch, PayloadSquareWave, ThesisDisturbance
 from ..drive.model import PARAMETER_NAMES, Drive
 from ..drive.presets import DRIVE_NAMES, drive_preset
@@ -247,9 +247,12 @@ def _from_dict(data: dict[str, Any]) -> Scenario:
     except ValueError as exc:
         raise ScenarioError(f"trajectory: {exc}") from None
     dist = _table(data, "disturbance", {"thesis_scale", "phase_offset"})
-    scale = _get_number(dist, "thesis_scale", 1.0, "disturbance")
-    if scale < 0:
-        raise ScenarioError(f"disturbance.thesis_scale must be >= 0 (0 for none), got {scale!r}")
+    scale = real(  # NaN and infinity too: `scale > 0` below would drop a NaN silently
+        _get_number(dist, "thesis_scale", 1.0, "disturbance"),
+        "disturbance.thesis_scale (0 for none)",
+        low=0.0,
+        error=ScenarioError,
+    )
     payload = _table(data, "payload", {"mass", "period", "duty", "phase"})
     mismatch = _table(data, "mismatch", {f.name for f in dataclasses.fields(ModelMismatch)})
     sensor = _table(data, "sensor", {f.name for f in dataclasses.fields(Sensor)})
