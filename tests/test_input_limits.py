@@ -14,7 +14,7 @@ import pytest
 
 import deltarobot as dr
 from deltarobot.cli import main
-from deltarobot.errors import ScenarioError
+from deltarobot.errors import InvalidInputError, ScenarioError
 from deltarobot.scenarios import (
     PlantKind,
     apply_overrides,
@@ -237,3 +237,18 @@ def test_a_disturbance_scale_that_is_not_finite_is_refused(value):
     # NaN used to pass the `< 0` check and then `scale > 0`: the run had no disturbance
     with pytest.raises(ScenarioError, match=r"disturbance.thesis_scale .*must be a finite number"):
         dr.scenarios.scenario_from_dict({"disturbance": {"thesis_scale": value}})
+
+
+@pytest.mark.parametrize("func", [dr.inverse_kinematics, dr.forward_kinematics, dr.jacobian])
+def test_kinematics_refuse_what_is_not_a_robot(func):
+    with pytest.raises(InvalidInputError, match=r"robot must be a DeltaRobot .*got NoneType"):
+        func(None, [0.0, 0.0, -0.7])
+
+
+def test_a_scenario_refuses_what_is_not_a_controller():
+    sc = dr.load_scenario("thesis-circle")
+    with pytest.raises(ScenarioError, match=r"a Controller .*it has no n_states"):
+        dataclasses.replace(sc, controller=None)
+    object.__setattr__(sc, "controller", object())  # frozen, not sealed: simulate checks again
+    with pytest.raises(ScenarioError, match="controller must be a Controller"):
+        dr.simulate(sc)

@@ -87,6 +87,15 @@ def as_vectors(value: ArrayLike, name: str, unit: str) -> FloatArray:
     return arr
 
 
+def _geometry(robot: DeltaRobot) -> Any:
+    """``robot``'s kernel geometry, or :class:`InvalidInputError` for anything but a robot."""
+    if not isinstance(robot, DeltaRobot):
+        raise InvalidInputError(
+            f"robot must be a DeltaRobot (e.g. dr.presets.thesis()), got {type(robot).__name__}"
+        )
+    return robot.geometry()
+
+
 def _where(flat_index: int, lead: tuple[int, ...]) -> tuple[int, ...]:
     """Index into the leading dimensions ``lead`` of flat index ``flat_index``, as ints."""
     if not lead:
@@ -139,7 +148,7 @@ def inverse_kinematics(robot: DeltaRobot, p: ArrayLike) -> FloatArray:
     flat = np.ascontiguousarray(pts.reshape(-1, 3))
     theta = np.empty_like(flat)
     status = np.empty(flat.shape[0], dtype=np.int64)
-    K.ik_batch(robot.geometry(), flat, theta, status)
+    K.ik_batch(_geometry(robot), flat, theta, status)
     # the platform hangs below the base: a point above it is reached, if at all, only in
     # the other assembly mode, whose forward kinematics would not return it
     status[flat[:, 2] >= 0.0] = -1
@@ -178,7 +187,7 @@ def forward_kinematics(robot: DeltaRobot, theta: ArrayLike) -> FloatArray:
     flat = np.ascontiguousarray(th.reshape(-1, 3))
     p = np.empty_like(flat)
     status = np.empty(flat.shape[0], dtype=np.int64)
-    K.fk_batch(robot.geometry(), flat, p, status)
+    K.fk_batch(_geometry(robot), flat, p, status)
     _raise_for_status(status, flat, th.shape, "theta", robot)
     return p.reshape(th.shape)
 
@@ -237,7 +246,7 @@ def kinematic_state(
     jac = np.empty((n, 3, 3))
     jdot = np.empty((n, 3, 3))
     status = np.empty(n, dtype=np.int64)
-    K.jacobian_batch(robot.geometry(), flat, flat_d, p, jac, jdot, status, DIRECT_SINGULARITY_TOL)
+    K.jacobian_batch(_geometry(robot), flat, flat_d, p, jac, jdot, status, DIRECT_SINGULARITY_TOL)
     _raise_for_status(status, flat, th.shape, "theta", robot)
     lead = th.shape[:-1]
     return p.reshape(*lead, 3), jac.reshape(*lead, 3, 3), jdot.reshape(*lead, 3, 3)
@@ -277,7 +286,7 @@ def thesis_jacobians(robot: DeltaRobot, theta: ArrayLike) -> tuple[FloatArray, F
     jp = np.empty((n, 3, 3))
     jt = np.empty((n, 3, 3))
     status = np.empty(n, dtype=np.int64)
-    K.thesis_jacobians_batch(robot.geometry(), flat, jp, jt, status)
+    K.thesis_jacobians_batch(_geometry(robot), flat, jp, jt, status)
     _raise_for_status(status, flat, th.shape, "theta", robot)
     lead = th.shape[:-1]
     return jp.reshape(*lead, 3, 3), jt.reshape(*lead, 3, 3)

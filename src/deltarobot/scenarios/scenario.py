@@ -64,6 +64,10 @@ class Sensor:
         return bool(self.noise_q or self.noise_dq or self.counts_per_rev or self.delay)
 
 
+#: what a controller needs to run (docs/controllers.md: a controller in plain Python)
+CONTROLLER_PROTOCOL = ("n_states", "initial_state", "output", "state_derivative")
+
+
 @dataclass(frozen=True)
 class Scenario:
     """One closed-loop experiment, fully specified. Vary it with :func:`dataclasses.replace`.
@@ -197,6 +201,13 @@ class Scenario:
                         f"{label} ({key}) must be one of {allowed}, got {value!r}"
                     ) from None
                 object.__setattr__(self, key, value)
+        missing = [a for a in CONTROLLER_PROTOCOL if not hasattr(self.controller, a)]
+        if missing:
+            raise ScenarioError(
+                "controller must be a Controller (an object with n_states, initial_state(), "
+                f"output(...) and state_derivative(...)), got {self.controller!r}: it has no "
+                + ", ".join(missing)
+            )
         for key, cls, optional in _RECORD_FIELDS:
             value = getattr(self, key)
             if not (isinstance(value, cls) or (optional and value is None)):
