@@ -252,3 +252,14 @@ def test_a_scenario_refuses_what_is_not_a_controller():
     object.__setattr__(sc, "controller", object())  # frozen, not sealed: simulate checks again
     with pytest.raises(ScenarioError, match="controller must be a Controller"):
         dr.simulate(sc)
+
+
+def test_a_name_that_is_not_utf8_is_refused_before_the_run(tmp_path, capsys):
+    # a byte that is not UTF-8 in argv arrives as a lone surrogate: it used to run the
+    # simulation and then fail with a traceback writing scenario.toml
+    out = tmp_path / "out"
+    assert main(["run", "--duration", "2.5", "--out", str(out), "--set", "name=\udcff"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err.endswith(r"name must be UTF-8 text, got '\udcff' (character 0 is not)"), err
+    assert r"--set name=\udcff" in err
+    assert not (out / "timeseries.csv").exists()

@@ -157,7 +157,9 @@ def load_with_overrides(
         set_key(data, tuple(key.split(".")), value)
     if items:
         data = apply_overrides(data, items)
-        source = f"{source} with {', '.join(f'--set {item}' for item in items)}"
+        # a byte that is not UTF-8 (a lone surrogate in argv) shown as \udcff, printable
+        shown = (item.encode("utf-8", "backslashreplace").decode() for item in items)
+        source = f"{source} with {', '.join(f'--set {item}' for item in shown)}"
     if changed and isinstance(data.get("description", ""), str):  # else refused below
         data["description"] = f"{data.get('description', '')} {changed}"
     return scenario_from_dict(data, source), note

@@ -188,6 +188,12 @@ class Scenario:
             value = getattr(self, key)
             if not isinstance(value, str):
                 raise ScenarioError(f"{label} must be a string, got {value!r}")
+            try:  # a byte that is not UTF-8 on the command line arrives as a lone surrogate
+                value.encode("utf-8")
+            except UnicodeEncodeError as exc:
+                raise ScenarioError(
+                    f"{label} must be UTF-8 text, got {value!r} (character {exc.start} is not)"
+                ) from None
         if not isinstance(self.controller_name, str):
             raise ScenarioError(f"controller_name must be a string, got {self.controller_name!r}")
         for key, cls, label in _ENUM_FIELDS:
