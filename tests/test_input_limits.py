@@ -263,3 +263,11 @@ def test_a_name_that_is_not_utf8_is_refused_before_the_run(tmp_path, capsys):
     assert err.endswith(r"name must be UTF-8 text, got '\udcff' (character 0 is not)"), err
     assert r"--set name=\udcff" in err
     assert not (out / "timeseries.csv").exists()
+
+
+def test_a_run_folder_that_is_a_file_is_called_a_file(tmp_path):
+    (tmp_path / "run").write_text("x\n")
+    with pytest.raises(ScenarioError, match="is a file, not a run folder"):
+        dr.load_run(tmp_path / "run")
+    with pytest.raises(ScenarioError, match="does not exist"):
+        dr.load_run(tmp_path / "nosuch")

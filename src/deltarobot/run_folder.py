@@ -368,7 +368,8 @@ def read_run(directory: str | Path) -> RunRecord:
     """
     run_dir = Path(directory)
     if not run_dir.is_dir():
-        raise ScenarioError(f"run directory {run_dir} does not exist")
+        what = "is a file, not a run folder" if run_dir.exists() else "does not exist"
+        raise ScenarioError(f"run directory {run_dir} {what}")
     csv_path = run_dir / TIMESERIES_FILE
     cols = read_table(csv_path)
     require_columns(csv_path, cols, _FIXED)

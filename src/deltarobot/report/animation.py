@@ -88,7 +88,8 @@ def load_run_data(run_dir: str | Path) -> RunData:
     """
     run_dir = Path(run_dir)
     if not run_dir.is_dir():
-        raise ScenarioError(f"run directory {run_dir} does not exist")
+        what = "is a file, not a run folder" if run_dir.exists() else "does not exist"
+        raise ScenarioError(f"run directory {run_dir} {what}")
     csv_path = run_dir / run_folder.TIMESERIES_FILE
     table = run_folder.read_table(csv_path)
     run_folder.require_columns(csv_path, table, REQUIRED_COLUMNS)
