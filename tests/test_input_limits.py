@@ -271,3 +271,8 @@ def test_a_run_folder_that_is_a_file_is_called_a_file(tmp_path):
         dr.load_run(tmp_path / "run")
     with pytest.raises(ScenarioError, match="does not exist"):
         dr.load_run(tmp_path / "nosuch")
+
+
+def test_a_payload_without_mass_or_period_names_them():
+    with pytest.raises(ScenarioError, match=r"\[payload\] needs mass .* missing: mass, period"):
+        dr.scenarios.scenario_from_dict({"payload": {"duty": 0.5}})

@@ -145,6 +145,19 @@ def _get_number(table: dict[str, Any], key: str, default: float, where: str) -> 
     return float(value)
 
 
+def _payload(table: dict[str, Any]) -> PayloadSquareWave | None:
+    """The ``[payload]`` table, None if absent; ``mass`` and ``period`` are required."""
+    if not table:
+        return None
+    missing = [k for k in ("mass", "period") if k not in table]
+    if missing:
+        raise ScenarioError(
+            "[payload] needs mass [kg] and period [s] (duty and phase are optional); "
+            f"missing: {', '.join(missing)}"
+        )
+    return PayloadSquareWave(**table)
+
+
 def _shaper(table: dict[str, Any]) -> InputShaper | None:
     """The ``[shaping]`` table (``kind``, ``frequency`` [Hz], ``damping``), None if absent."""
     if not table:
@@ -281,7 +294,7 @@ def _from_dict(data: dict[str, Any]) -> Scenario:
         dt=_get_number(sim, "dt", 1e-3, "simulation"),
         torque_limit=_get_number(sim, "torque_limit", math.inf, "simulation"),
         disturbance=ThesisDisturbance(scale) if scale > 0 else None,
-        payload=PayloadSquareWave(**payload) if payload else None,
+        payload=_payload(payload),
         mismatch=ModelMismatch(**mismatch),
         sensor=Sensor(**sensor),
         drive=_drive(data),
