@@ -276,3 +276,11 @@ def test_a_run_folder_that_is_a_file_is_called_a_file(tmp_path):
 def test_a_payload_without_mass_or_period_names_them():
     with pytest.raises(ScenarioError, match=r"\[payload\] needs mass .* missing: mass, period"):
         dr.scenarios.scenario_from_dict({"payload": {"duty": 0.5}})
+
+
+def test_a_short_form_on_a_table_that_is_a_value_reports_the_file(tmp_path, capsys):
+    path = tmp_path / "s.toml"
+    path.write_text("simulation = 5\n")
+    assert main(["run", str(path), "--duration", "2.5", "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err == f"deltarobot run: error: {path}: [simulation] must be a table, got int"

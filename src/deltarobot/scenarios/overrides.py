@@ -153,8 +153,12 @@ def load_with_overrides(
     note = None
     if controller:
         data, note = switch_controller(data, controller)
-    for key, value in (values or {}).items():
-        set_key(data, tuple(key.split(".")), value)
+    for key, value in (values or {}).items():  # the short forms: --duration, --plant, ...
+        try:
+            set_key(data, tuple(key.split(".")), value)
+        except ScenarioError:  # the file's table is a value: report it as the file's error
+            scenario_from_dict(data, source)
+            raise
     if items:
         data = apply_overrides(data, items)
         # a byte that is not UTF-8 (a lone surrogate in argv) shown as \udcff, printable
