@@ -90,3 +90,27 @@ def test_the_api_checks_a_workspace_and_a_grid(monkeypatch):
     with pytest.raises(ResourceError, match="100,000,000 points"):
         parse_grid(["k=1:2:10000", "eta=1:2:10000"])
     assert len(parse_grid(["k=1:2:100", "eta=1:2:100"])) == 2
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["montecarlo", "--n", str(10**12)],
+        ["sweep", "--samples", str(10**11), "--grid", "k=100:200:2"],
+        ["tune", "--samples", str(10**11)],
+        ["pareto", "--samples", str(10**11)],
+    ],
+)
+def test_a_study_whose_rows_would_not_fit_is_refused_before_it_runs(
+    argv, tmp_path, capsys, monkeypatch
+):
+    # every row is kept for the summary: 1e11 samples took the machine's memory (OOM kill)
+    monkeypatch.setenv(budget.BUDGET_VARIABLE, "2G")
+    from deltarobot.cli import main
+
+    out = tmp_path / "out"
+    common = ["--duration", "2.5", "--no-progress", "--no-figures", "--out", str(out)]
+    assert main([*argv, *common]) == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err.startswith(f"deltarobot {argv[0]}: error: ") and "more than the budget" in err
+    assert not (out / "results.csv").exists() and not (out / "evaluations.csv").exists()

@@ -9,11 +9,12 @@ from typing import Any
 
 import numpy as np
 
+from ..budget import check_memory
 from ..scenarios import Scenario
 from . import store as _store
 from .backends import Backend
 from .cost import CostWeights, point_summary
-from .plans import GainPlan, chunks
+from .plans import ROW_BYTES, GainPlan, chunks
 
 
 class Objective:
@@ -61,6 +62,11 @@ class Objective:
             points = [self.gains(np.asarray(k)) for k in todo]
             plan = GainPlan.from_points(
                 self.base, self.name, self.ctrl, points, self.specs, self.seed, self.n_samples
+            )
+            check_memory(  # a population of differential_evolution: all its runs at once
+                ROW_BYTES * plan.n_runs,
+                f"{len(todo)} evaluation(s) of {self.n_samples:,} samples",
+                "give fewer --samples",
             )
             rows = [
                 r

@@ -70,6 +70,10 @@ DRIVE_METRIC_COLUMNS = [
 ]
 
 
+#: about what one run of a study keeps in memory: its row of results and its index
+ROW_BYTES = 4096
+
+
 def has_drive(plan: Plan) -> bool:
     """Whether ``plan``'s scenario has a real drive (its results gain the drive's columns)."""
     base = getattr(plan, "base", None)

@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from .._compiling import compile_seconds
+from ..budget import check_memory
 from . import lock as _lock
 from . import store as _store
 from .backends import Backend, LocalBackend
@@ -27,6 +28,7 @@ from .batch import DEFAULT_CHUNK
 from .plans import (
     BASE_COLUMNS,
     METRIC_COLUMNS,
+    ROW_BYTES,
     SUMMARY_COLUMNS,
     GainPlan,
     MonteCarloPlan,
@@ -229,8 +231,15 @@ def run_study(
         damaged ``study.json``.
     StudyLockedError
         Another process is running a study in ``out``.
+    ResourceError
+        Its rows would need more memory than the budget (``deltarobot.budget``).
     """
     out = Path(out)
+    check_memory(  # every row is kept for the summary: before the folder is touched
+        ROW_BYTES * plan.n_runs,
+        f"a {kind} study of {plan.n_runs:,} runs",
+        "give fewer runs (--n, --samples or grid points)",
+    )
     with _lock.study_lock(out):
         _store.write_definition(out, kind, definition, resume=resume, ignore=ignore)
         kinds, allowed = result_kinds(plan)

@@ -33,6 +33,7 @@ import numpy as np
 import tomli_w
 
 from .._validate import integer
+from ..budget import check_memory
 from ..scenarios import Scenario
 from . import store as _store
 from .backends import Backend, LocalBackend
@@ -43,7 +44,7 @@ from .errors import StudyError, check_list, study_seed
 from .gains import DEFAULT_KEYS, base_controller, check_keys, gain_value, scenario_with_gains
 from .lock import study_lock
 from .objective import Objective
-from .plans import GainPlan
+from .plans import ROW_BYTES, GainPlan
 from .sampling import parse_vary, spec_texts
 
 METHODS = ("nelder-mead", "differential-evolution")
@@ -151,6 +152,8 @@ def run_tune(
     if method not in METHODS:
         raise StudyError(f"--method {method!r} is not known; choose one of {', '.join(METHODS)}")
     integer(budget, "--budget", low=2, error=StudyError)
+    n = integer(n_samples, "--samples", low=1, error=StudyError)
+    check_memory(ROW_BYTES * n, f"an evaluation of {n:,} samples", "give fewer --samples")
     seed = study_seed(seed)
     check_list(keys, "keys", "['k_s', 'lambda']")
     check_list(bounds, "bounds", "['k_s=0.5:8']")
