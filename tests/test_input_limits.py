@@ -14,7 +14,7 @@ import pytest
 
 import deltarobot as dr
 from deltarobot.cli import main
-from deltarobot.errors import ScenarioError
+from deltarobot.errors import InvalidInputError, ScenarioError
 from deltarobot.scenarios import (
     PlantKind,
     apply_overrides,
@@ -212,3 +212,75 @@ def test_cli_short_duration_message(capsys):
         main(["run", "--duration", "1"])
     err = capsys.readouterr().err
     assert "argument --duration: 1 s is too short: the metrics are over t >= 2 s" in err
+
+
+@pytest.mark.parametrize("command", ["workspace", "torques", "cycle"])
+@pytest.mark.parametrize("below", [False, True])
+def test_an_output_path_that_is_a_file_is_refused_before_the_work(command, below, tmp_path, capsys):
+    (tmp_path / "file").write_text("not a folder\n")
+    out = tmp_path / "file" / "x" if below else tmp_path / "file"
+    assert main([command, "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err.startswith(f"deltarobot {command}: error: ") and "is a file" in err
+    assert (tmp_path / "file").read_text() == "not a folder\n"
+
+
+def test_cycle_grid_is_bounded(capsys):
+    with pytest.raises(SystemExit) as info:
+        main(["cycle", "--out", "x", "--grid", str(10**9)])
+    assert info.value.code == 2
+    assert "argument --grid: must be an integer in [20, 200000]" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), -1.0])
+def test_a_disturbance_scale_that_is_not_finite_is_refused(value):
+    # NaN used to pass the `< 0` check and then `scale > 0`: the run had no disturbance
+    with pytest.raises(ScenarioError, match=r"disturbance.thesis_scale .*must be a finite number"):
+        dr.scenarios.scenario_from_dict({"disturbance": {"thesis_scale": value}})
+
+
+@pytest.mark.parametrize("func", [dr.inverse_kinematics, dr.forward_kinematics, dr.jacobian])
+def test_kinematics_refuse_what_is_not_a_robot(func):
+    with pytest.raises(InvalidInputError, match=r"robot must be a DeltaRobot .*got NoneType"):
+        func(None, [0.0, 0.0, -0.7])
+
+
+def test_a_scenario_refuses_what_is_not_a_controller():
+    sc = dr.load_scenario("thesis-circle")
+    with pytest.raises(ScenarioError, match=r"a Controller .*it has no n_states"):
+        dataclasses.replace(sc, controller=None)
+    object.__setattr__(sc, "controller", object())  # frozen, not sealed: simulate checks again
+    with pytest.raises(ScenarioError, match="controller must be a Controller"):
+        dr.simulate(sc)
+
+
+def test_a_name_that_is_not_utf8_is_refused_before_the_run(tmp_path, capsys):
+    # a byte that is not UTF-8 in argv arrives as a lone surrogate: it used to run the
+    # simulation and then fail with a traceback writing scenario.toml
+    out = tmp_path / "out"
+    assert main(["run", "--duration", "2.5", "--out", str(out), "--set", "name=\udcff"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err.endswith(r"name must be UTF-8 text, got '\udcff' (character 0 is not)"), err
+    assert r"--set name=\udcff" in err
+    assert not (out / "timeseries.csv").exists()
+
+
+def test_a_run_folder_that_is_a_file_is_called_a_file(tmp_path):
+    (tmp_path / "run").write_text("x\n")
+    with pytest.raises(ScenarioError, match="is a file, not a run folder"):
+        dr.load_run(tmp_path / "run")
+    with pytest.raises(ScenarioError, match="does not exist"):
+        dr.load_run(tmp_path / "nosuch")
+
+
+def test_a_payload_without_mass_or_period_names_them():
+    with pytest.raises(ScenarioError, match=r"\[payload\] needs mass .* missing: mass, period"):
+        dr.scenarios.scenario_from_dict({"payload": {"duty": 0.5}})
+
+
+def test_a_short_form_on_a_table_that_is_a_value_reports_the_file(tmp_path, capsys):
+    path = tmp_path / "s.toml"
+    path.write_text("simulation = 5\n")
+    assert main(["run", str(path), "--duration", "2.5", "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err == f"deltarobot run: error: {path}: [simulation] must be a table, got int"

@@ -153,11 +153,17 @@ def load_with_overrides(
     note = None
     if controller:
         data, note = switch_controller(data, controller)
-    for key, value in (values or {}).items():
-        set_key(data, tuple(key.split(".")), value)
+    for key, value in (values or {}).items():  # the short forms: --duration, --plant, ...
+        try:
+            set_key(data, tuple(key.split(".")), value)
+        except ScenarioError:  # the file's table is a value: report it as the file's error
+            scenario_from_dict(data, source)
+            raise
     if items:
         data = apply_overrides(data, items)
-        source = f"{source} with {', '.join(f'--set {item}' for item in items)}"
+        # a byte that is not UTF-8 (a lone surrogate in argv) shown as \udcff, printable
+        shown = (item.encode("utf-8", "backslashreplace").decode() for item in items)
+        source = f"{source} with {', '.join(f'--set {item}' for item in shown)}"
     if changed and isinstance(data.get("description", ""), str):  # else refused below
         data["description"] = f"{data.get('description', '')} {changed}"
     return scenario_from_dict(data, source), note

@@ -42,7 +42,7 @@ from pathlib import Path
 from typing import Any
 
 from .. import presets, trajectories
-from .._validate import is_real
+from .._validate import is_real, real
 from ..disturbances import ModelMismatch, PayloadSquareWave, ThesisDisturbance
 from ..drive.model import PARAMETER_NAMES, Drive
 from ..drive.presets import DRIVE_NAMES, drive_preset
@@ -143,6 +143,19 @@ def _get_number(table: dict[str, Any], key: str, default: float, where: str) -> 
     if not is_real(value):
         raise ScenarioError(f"{where}.{key} must be a number, got {value!r}")
     return float(value)
+
+
+def _payload(table: dict[str, Any]) -> PayloadSquareWave | None:
+    """The ``[payload]`` table, None if absent; ``mass`` and ``period`` are required."""
+    if not table:
+        return None
+    missing = [k for k in ("mass", "period") if k not in table]
+    if missing:
+        raise ScenarioError(
+            "[payload] needs mass [kg] and period [s] (duty and phase are optional); "
+            f"missing: {', '.join(missing)}"
+        )
+    return PayloadSquareWave(**table)
 
 
 def _shaper(table: dict[str, Any]) -> InputShaper | None:
@@ -247,9 +260,12 @@ def _from_dict(data: dict[str, Any]) -> Scenario:
     except ValueError as exc:
         raise ScenarioError(f"trajectory: {exc}") from None
     dist = _table(data, "disturbance", {"thesis_scale", "phase_offset"})
-    scale = _get_number(dist, "thesis_scale", 1.0, "disturbance")
-    if scale < 0:
-        raise ScenarioError(f"disturbance.thesis_scale must be >= 0 (0 for none), got {scale!r}")
+    scale = real(  # NaN and infinity too: `scale > 0` below would drop a NaN silently
+        _get_number(dist, "thesis_scale", 1.0, "disturbance"),
+        "disturbance.thesis_scale (0 for none)",
+        low=0.0,
+        error=ScenarioError,
+    )
     payload = _table(data, "payload", {"mass", "period", "duty", "phase"})
     mismatch = _table(data, "mismatch", {f.name for f in dataclasses.fields(ModelMismatch)})
     sensor = _table(data, "sensor", {f.name for f in dataclasses.fields(Sensor)})
@@ -278,7 +294,7 @@ def _from_dict(data: dict[str, Any]) -> Scenario:
         dt=_get_number(sim, "dt", 1e-3, "simulation"),
         torque_limit=_get_number(sim, "torque_limit", math.inf, "simulation"),
         disturbance=ThesisDisturbance(scale) if scale > 0 else None,
-        payload=PayloadSquareWave(**payload) if payload else None,
+        payload=_payload(payload),
         mismatch=ModelMismatch(**mismatch),
         sensor=Sensor(**sensor),
         drive=_drive(data),

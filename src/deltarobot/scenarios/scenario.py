@@ -64,6 +64,10 @@ class Sensor:
         return bool(self.noise_q or self.noise_dq or self.counts_per_rev or self.delay)
 
 
+#: what a controller needs to run (docs/controllers.md: a controller in plain Python)
+CONTROLLER_PROTOCOL = ("n_states", "initial_state", "output", "state_derivative")
+
+
 @dataclass(frozen=True)
 class Scenario:
     """One closed-loop experiment, fully specified. Vary it with :func:`dataclasses.replace`.
@@ -184,6 +188,12 @@ class Scenario:
             value = getattr(self, key)
             if not isinstance(value, str):
                 raise ScenarioError(f"{label} must be a string, got {value!r}")
+            try:  # a byte that is not UTF-8 on the command line arrives as a lone surrogate
+                value.encode("utf-8")
+            except UnicodeEncodeError as exc:
+                raise ScenarioError(
+                    f"{label} must be UTF-8 text, got {value!r} (character {exc.start} is not)"
+                ) from None
         if not isinstance(self.controller_name, str):
             raise ScenarioError(f"controller_name must be a string, got {self.controller_name!r}")
         for key, cls, label in _ENUM_FIELDS:
@@ -197,6 +207,13 @@ class Scenario:
                         f"{label} ({key}) must be one of {allowed}, got {value!r}"
                     ) from None
                 object.__setattr__(self, key, value)
+        missing = [a for a in CONTROLLER_PROTOCOL if not hasattr(self.controller, a)]
+        if missing:
+            raise ScenarioError(
+                "controller must be a Controller (an object with n_states, initial_state(), "
+                f"output(...) and state_derivative(...)), got {self.controller!r}: it has no "
+                + ", ".join(missing)
+            )
         for key, cls, optional in _RECORD_FIELDS:
             value = getattr(self, key)
             if not (isinstance(value, cls) or (optional and value is None)):
