@@ -117,3 +117,18 @@ def test_numba_disable_jit_runs_the_loop_as_plain_python():
         runs.append(json.loads(out.stdout.strip().splitlines()[-1]))
     compiled, plain = runs
     assert plain == pytest.approx(compiled, rel=1e-9, abs=1e-12)
+
+
+def test_no_module_takes_a_notebooks_matplotlib_backend():
+    """Importing every module leaves matplotlib's backend as the user set it and pyplot
+    unloaded: the figures are drawn on Agg canvases of their own."""
+    code = (
+        "import importlib, pkgutil, sys, matplotlib\n"
+        "matplotlib.use('svg')\n"
+        "import deltarobot\n"
+        "for m in pkgutil.walk_packages(deltarobot.__path__, 'deltarobot.'):\n"
+        "    importlib.import_module(m.name)\n"
+        "assert matplotlib.get_backend() == 'svg', matplotlib.get_backend()\n"
+        "assert 'matplotlib.pyplot' not in sys.modules\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=300)

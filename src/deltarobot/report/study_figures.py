@@ -12,11 +12,9 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
+import matplotlib.colors
 import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from numpy.typing import ArrayLike
 
@@ -64,12 +62,20 @@ def label(column: str) -> str:
     return column
 
 
+def _figure(**subplots: Any) -> tuple[Figure, Any]:
+    """A new figure on the Agg canvas (no pyplot: importing this module leaves a
+    notebook's backend alone) and its axes, ``Figure.subplots(**subplots)``."""
+    figsize = subplots.pop("figsize")
+    fig = Figure(figsize=figsize)
+    FigureCanvasAgg(fig)
+    return fig, fig.subplots(**subplots)
+
+
 def _save(fig: Figure, path: Path) -> Path:
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     save_figure(fig, path, dpi=110)
-    plt.close(fig)
     return path
 
 
@@ -97,7 +103,7 @@ def histograms(
 ) -> Path:
     """One histogram per metric column over the finished runs, with p95 and worst marked."""
     nr, nc = _grid(len(columns))
-    fig, axes = plt.subplots(nr, nc, figsize=(4.2 * nc, 3.0 * nr), squeeze=False)
+    fig, axes = _figure(nrows=nr, ncols=nc, figsize=(4.2 * nc, 3.0 * nr), squeeze=False)
     for ax, col in zip(axes.flat, columns, strict=False):
         scale, name = unit(col)
         v = _values(rows, col) * scale
@@ -123,7 +129,7 @@ def boxplots(
 ) -> Path:
     """Box plots (whiskers 5-95 %, worst as a dot) of groups of columns (e.g. per joint)."""
     nr, nc = _grid(len(groups))
-    fig, axes = plt.subplots(nr, nc, figsize=(4.2 * nc, 3.2 * nr), squeeze=False)
+    fig, axes = _figure(nrows=nr, ncols=nc, figsize=(4.2 * nc, 3.2 * nr), squeeze=False)
     for ax, (group, cols) in zip(axes.flat, groups.items(), strict=False):
         scale, name = unit(cols[0])
         data = [_values(rows, c) * scale for c in cols]
@@ -164,7 +170,7 @@ def heatmap(
     xv = np.asarray(x, dtype=float)
     yv = np.asarray(y, dtype=float)
     z = np.asarray(values, dtype=float)
-    fig, ax = plt.subplots(figsize=(6.4, 4.8))
+    fig, ax = _figure(figsize=(6.4, 4.8))
     finite = np.isfinite(z)
     show = np.where(finite, z, np.nan)
     norm = None
@@ -195,7 +201,7 @@ def sweep_lines(
     """One panel per series (e.g. mean RMS, chattering) against one swept gain."""
     xv = np.asarray(x, dtype=float)
     n = len(series)
-    fig, axes = plt.subplots(n, 1, figsize=(6.4, 2.4 * n), sharex=True, squeeze=False)
+    fig, axes = _figure(nrows=n, ncols=1, figsize=(6.4, 2.4 * n), sharex=True, squeeze=False)
     for ax, (label, ys) in zip(axes[:, 0], series.items(), strict=True):
         ax.plot(xv, np.asarray(ys, dtype=float), "o-")
         ax.set_ylabel(label, fontsize=8)
@@ -216,7 +222,7 @@ def pareto(
 
     ``families[name] = (rms [rad], chattering [N m/s], on_front (bool))`` per point.
     """
-    fig, ax = plt.subplots(figsize=(6.8, 4.8))
+    fig, ax = _figure(figsize=(6.8, 4.8))
     for i, (name, (rms, chat, front)) in enumerate(families.items()):
         r = np.asarray(rms, dtype=float) * 1e3
         c = np.asarray(chat, dtype=float)
@@ -239,7 +245,7 @@ def pareto(
 def tuning_history(costs: ArrayLike, path: Path, *, start: float | None = None) -> Path:
     """Cost of every evaluation and the best so far."""
     c = np.asarray(costs, dtype=float)
-    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    fig, ax = _figure(figsize=(6.4, 3.6))
     shown = np.where(np.isfinite(c), c, np.nan)
     ax.plot(np.arange(1, c.size + 1), shown, ".", color="C0", label="evaluation")
     best = np.fmin.accumulate(np.where(np.isfinite(c), c, np.inf))

@@ -5,11 +5,9 @@ from __future__ import annotations
 from collections.abc import Mapping
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
 from ..run_folder import save_figure
@@ -51,7 +49,9 @@ def torques_figure(
             raise ValueError(
                 f"torques[{label!r}] must have shape ({len(t)}, 3) [N m], got {np.shape(tau)}"
             )
-    fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    fig = Figure(figsize=(8, 7))  # no pyplot: a notebook's backend is left alone
+    FigureCanvasAgg(fig)
+    axes = fig.subplots(3, 1, sharex=True)
     styles = ("-", "--", ":", "-.")
     for j, ax in enumerate(axes):
         for k, (label, tau) in enumerate(torques.items()):
@@ -64,5 +64,4 @@ def torques_figure(
     fig.tight_layout()
     out = Path(path)
     save_figure(fig, out, dpi=110)
-    plt.close(fig)
     return out
