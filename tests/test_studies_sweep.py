@@ -182,3 +182,14 @@ def test_pareto_study_and_report(base, tmp_path, capsys):
     assert "Who dominates where" in capsys.readouterr().out
     with pytest.raises(StudyError, match=r"FAMILY\.KEY=SPEC"):
         split_grids(["csmc"], ["k_s=1:2:2"])
+
+
+def test_a_refused_tune_leaves_no_study_behind(tmp_path, capsys):
+    """tune has no --resume: a study refused for its path must not leave a study.json
+    that makes the next run refuse with 'already holds results'."""
+    out = tmp_path / "tune"
+    args = ["tune", "thesis-circle", "--controller", "csmc", "--budget", "2", "--samples", "1"]
+    bad = [*args, "--set", "trajectory.radius=0.6", "--out", str(out), "--no-progress"]
+    assert main(bad) == 2
+    assert "leaves the workspace" in capsys.readouterr().err
+    assert not out.exists()

@@ -35,6 +35,7 @@ import tomli_w
 from .._validate import integer
 from ..budget import check_memory
 from ..scenarios import Scenario
+from ..sim.spec import half_step_reference
 from . import store as _store
 from .backends import Backend, LocalBackend
 from .batch import DEFAULT_CHUNK
@@ -175,14 +176,16 @@ def run_tune(
         "method": method,
         "weights": dataclasses.asdict(w),
     }
+    # the base, its path and the samples checked before the folder is touched: a refused
+    # study leaves no study.json behind (tune has no --resume to pick it up)
+    half_step_reference(base)
+    GainPlan.from_points(base, name, ctrl, [start], specs, int(seed), int(n_samples))
     with study_lock(folder):
         _store.write_definition(folder, "tune", definition, resume=False, ignore=())
         store = _store.ResultStore(
             folder / "evaluations.csv", ["index", *tuned_keys, *EVAL_COLUMNS], resume=False
         )
         backend = backend or LocalBackend()
-        # checks the base and the samples before the search starts
-        GainPlan.from_points(base, name, ctrl, [start], specs, int(seed), int(n_samples))
         obj = Objective(
             base,
             name,
