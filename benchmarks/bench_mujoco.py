@@ -95,7 +95,8 @@ def bench(robot_name: str, seconds: float, repeats: int) -> list[tuple[str, floa
 
 def closed_loop(repeats: int) -> list[tuple[str, int, float, float]]:
     """Per scenario: the physics steps, the best loop time of ``simulate()`` [s] and the
-    best ``mj_step(m, d, N)`` of as many steps on the same model [s], taken in turns."""
+    best ``mj_step(m, d, N)`` of as many steps on the same model holding the start pose
+    against gravity [s], taken in turns."""
     import dataclasses
 
     import mujoco
@@ -110,10 +111,12 @@ def closed_loop(repeats: int) -> list[tuple[str, int, float, float]]:
         n = round(sc.duration / sc.plant_timestep)
         plant = MujocoPlant(sc.mismatch.apply(sc.robot), timestep=sc.plant_timestep)
         q0 = simulate(dataclasses.replace(sc, duration=0.01)).q[0]
+        hold = RigidModel(plant.robot).gravity(q0)  # the raw steps hold the start pose
         loop = raw = float("inf")
         for _ in range(repeats):
             loop = min(loop, simulate(sc).info["loop_time_s"])
             plant.reset(q0, np.zeros(3))
+            plant.data.qfrc_applied[plant._dadr] = hold
             t0 = time.perf_counter()
             mujoco.mj_step(plant.model, plant.data, n)
             raw = min(raw, time.perf_counter() - t0)

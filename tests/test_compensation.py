@@ -99,3 +99,20 @@ def test_bad_options_are_named(key, value, match):
     data["controller"][key] = value
     with pytest.raises(ScenarioError, match=match):
         scenario_from_dict(data, "file")
+
+
+def test_the_first_reading_is_compensated_too():
+    """Before the first command the held torque is 0, but the gear already holds the
+    start's gravity: the first reading takes that deflection off, so the observer sees
+    no kick (f̂ after one sample ≈ 0 instead of the wind-up's 0.2–0.3 rad/s²)."""
+    sc = dataclasses.replace(load_scenario("thesis-circle-drive-compensated"), duration=0.005)
+    on = simulate(sc).z[1, 6:9]
+    off = simulate(dataclasses.replace(sc, gear_compensation=False)).z[1, 6:9]
+    assert np.abs(off).min() > 0.1
+    assert np.abs(on).max() < 0.05 * np.abs(off).max()
+
+
+def test_gear_compensation_needs_a_drive():
+    sc = load_scenario("thesis-circle-digital")
+    with pytest.raises(ScenarioError, match=r"gear_compensation .* has no drive"):
+        dataclasses.replace(sc, gear_compensation=True)

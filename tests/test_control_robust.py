@@ -97,7 +97,8 @@ def law(name, g, t, q, dq, ref, z, terms, limit=LIMIT):
         u, s = nftsm_acceleration(g, e1, e2, ref.ddq, g.eta)
         m_bar = m if g.m_bar is None else np.diag(g.m_bar)
         raw = z[3:6] - m_bar @ ((dq - z[0:3]) / PERIOD)
-        h = z[6:9] + (1 - math.exp(-2 * math.pi * g.filter_hz * PERIOD)) * (raw - z[6:9])
+        blend = 1 - math.exp(-2 * math.pi * g.filter_hz * PERIOD) if g.filter_hz > 0 else 1.0
+        h = z[6:9] + blend * (raw - z[6:9])  # filter_hz = 0: no filter, the raw estimate
         if z[9] == 0.0:  # the first sample: the model's bias
             h = c @ dq + gv
         tau = np.clip(m_bar @ u + h, -limit, limit)
@@ -120,10 +121,17 @@ def random_case(rng, n_states):
     return q, dq, ref, z, MODEL.terms(q, dq)
 
 
-@pytest.mark.parametrize("name", NEW)
-def test_kernel_equals_the_numpy_form(name):
+VARIANTS = [(name, {}) for name in NEW] + [
+    ("tde-nftsmc", {"filter_hz": 0.0}),  # no filter: the raw estimate
+    ("tde-nftsmc", {"m_bar": None}),  # M̄ from the model's M0(q)
+]
+
+
+@pytest.mark.parametrize(("name", "change"), VARIANTS)
+def test_kernel_equals_the_numpy_form(name, change):
     rng = np.random.default_rng(7)
-    ctrl = ctl.get(name)
+    base = ctl.get(name)
+    ctrl = type(base)(dataclasses.replace(base.gains, **change)) if change else base
     saturated = 0
     for case in range(40):
         q, dq, ref, z, terms = random_case(rng, ctrl.n_states)
@@ -314,3 +322,20 @@ def test_the_mujoco_plant_runs_them_like_the_rigid_model(name):
     # two plants of the same robot: the same closed loop to a fraction of its error
     gap = np.abs(b.q[::4] - a.q).max()  # MuJoCo steps at 0.25 ms
     assert gap < 0.5 * np.abs(a.q - a.q_ref).max() + 1e-4, gap
+
+
+def test_a_controller_takes_its_own_gains_class_only():
+    with pytest.raises(ValueError, match="CSMC needs CSMCGains, got DOBCSMCGains"):
+        ctl.CSMC(ctl.DOBCSMCGains())  # the observer's bandwidth would be ignored
+
+
+def test_a_law_that_refuses_to_run_stops_the_loop():
+    from deltarobot.sim._compiled import run_one
+    from deltarobot.sim.records import CONTROL_FAILED, new_outputs
+    from deltarobot.sim.spec import build_spec
+
+    for name in ("thesis-circle", "thesis-circle-digital"):  # RK4 stages, samples
+        spec = build_spec(dataclasses.replace(load_scenario(name), duration=0.01))
+        spec = spec._replace(kind=99)  # no such controller
+        status, step = run_one(spec, new_outputs(spec.n_steps, spec.nz))
+        assert (status, step) == (CONTROL_FAILED, 0)

@@ -150,7 +150,7 @@ class CompiledController:
     def __init__(self, gains: Any = None) -> None:
         if gains is None:
             gains = self.default_gains
-        if not isinstance(gains, self.gains_type):
+        if type(gains) is not self.gains_type:  # a subclass's fields would be ignored
             needs = self.gains_type.__name__
             raise ValueError(f"{type(self).__name__} needs {needs}, got {type(gains).__name__}")
         self.gains = gains

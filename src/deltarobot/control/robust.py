@@ -5,7 +5,7 @@ dataclass from :mod:`deltarobot.control.robust_gains`."""
 
 from __future__ import annotations
 
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -48,7 +48,42 @@ class DOBCSMC(CSMC):
         return _observer_start(q0)
 
 
-class DOBANFTSMC(ANFTSMC):
+class _ExtendedANFTSMC(ANFTSMC):
+    """An ANFTSMC variant: per-joint adaptation, its 9 estimates b̂ first, then
+    ``extra_names`` states of its own, which :meth:`extra_start` gives at the start."""
+
+    extra_names: ClassVar[tuple[str, ...]]
+
+    def __init__(self, gains: Any = None) -> None:
+        super().__init__(self.default_gains if gains is None else gains)
+        self.kind = type(self).kind  # ANFTSMC's per-joint kind would stand otherwise
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        """``b0_hat_1 .. b2_hat_3``, then :attr:`extra_names`."""
+        return super().state_names + self.extra_names
+
+    def initial_state(self) -> FloatArray:
+        """``b̂(0)``, then zeros for the extra states; see :meth:`initial_state_at`."""
+        return np.concatenate([super().initial_state(), np.zeros(len(self.extra_names))])
+
+    def initial_state_at(self, q0: FloatArray, ref0: ReferenceSample) -> FloatArray:
+        """``b̂(0)``, then :meth:`extra_start` for a start at rest on ``q0``."""
+        return np.concatenate([super().initial_state(), self.extra_start(q0, ref0)])
+
+    def extra_start(self, q0: FloatArray, ref0: ReferenceSample) -> FloatArray:
+        """The extra states at a start at rest on ``q0`` (3,) [rad]."""
+        raise NotImplementedError
+
+    def options(self) -> dict[str, object]:
+        """No options: the adaptation is per joint."""
+        return {}
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({self.gains!r})"
+
+
+class DOBANFTSMC(_ExtendedANFTSMC):
     """ANFTSMC (per-joint adaptation) on an extended state observer:
     ``τ = ANFTSMC(q, q̇̂) - M0 f̂``; states the 9 estimates b̂, then the observer's
     ``[q̂, q̇̂, f̂]``. ``gains``: a :class:`DOBANFTSMCGains`."""
@@ -57,33 +92,14 @@ class DOBANFTSMC(ANFTSMC):
     name = "dob-anftsmc"
     gains_type = DOBANFTSMCGains
     default_gains: ClassVar[DOBANFTSMCGains] = DOBANFTSMCGains()
+    extra_names = _OBSERVER_NAMES
 
-    def __init__(self, gains: DOBANFTSMCGains | None = None) -> None:
-        super().__init__(self.default_gains if gains is None else gains)
-        self.kind = K.KIND_DOB_ANFTSMC
-
-    @property
-    def state_names(self) -> tuple[str, ...]:
-        """``b0_hat_1 .. b2_hat_3``, then ``q_hat_1 .. f_hat_3``."""
-        return super().state_names + _OBSERVER_NAMES
-
-    def initial_state(self) -> FloatArray:
-        """``b̂(0)``, then a zero observer (18,); see :meth:`initial_state_at`."""
-        return np.concatenate([super().initial_state(), np.zeros(9)])
-
-    def initial_state_at(self, q0: FloatArray, ref0: ReferenceSample) -> FloatArray:
-        """``b̂(0)``, then the observer on ``q0`` at rest."""
-        return np.concatenate([super().initial_state(), _observer_start(q0)])
-
-    def options(self) -> dict[str, object]:
-        """No options: the adaptation is per joint."""
-        return {}
-
-    def __repr__(self) -> str:
-        return f"DOBANFTSMC({self.gains!r})"
+    def extra_start(self, q0: FloatArray, ref0: ReferenceSample) -> FloatArray:
+        """The observer on ``q0`` at rest."""
+        return _observer_start(q0)
 
 
-class TVNFTSMC(ANFTSMC):
+class TVNFTSMC(_ExtendedANFTSMC):
     """ANFTSMC (per-joint adaptation) on a time-varying surface that starts at the
     initial errors and shrinks to the nominal one; states the 9 estimates b̂, then
     ``[e1(0) (3), e2(0) (3)]``. ``gains``: a :class:`TVNFTSMCGains`."""
@@ -92,32 +108,11 @@ class TVNFTSMC(ANFTSMC):
     name = "tv-nftsmc"
     gains_type = TVNFTSMCGains
     default_gains: ClassVar[TVNFTSMCGains] = TVNFTSMCGains()
+    extra_names = tuple(f"{v}_0_{j}" for v in ("e1", "e2") for j in (1, 2, 3))
 
-    def __init__(self, gains: TVNFTSMCGains | None = None) -> None:
-        super().__init__(self.default_gains if gains is None else gains)
-        self.kind = K.KIND_TV_NFTSMC
-
-    @property
-    def state_names(self) -> tuple[str, ...]:
-        """``b0_hat_1 .. b2_hat_3``, then ``e1_0_1 .. e2_0_3``."""
-        starts = tuple(f"{v}_0_{j}" for v in ("e1", "e2") for j in (1, 2, 3))
-        return super().state_names + starts
-
-    def initial_state(self) -> FloatArray:
-        """``b̂(0)``, then zero initial errors (15,); see :meth:`initial_state_at`."""
-        return np.concatenate([super().initial_state(), np.zeros(6)])
-
-    def initial_state_at(self, q0: FloatArray, ref0: ReferenceSample) -> FloatArray:
-        """``b̂(0)``, then the errors at rest on ``q0``: ``q0 - q_d(0)``, ``-q̇_d(0)``."""
-        errors = [np.asarray(q0, dtype=float) - ref0.q, -ref0.dq]
-        return np.concatenate([super().initial_state(), *errors])
-
-    def options(self) -> dict[str, object]:
-        """No options: the adaptation is per joint."""
-        return {}
-
-    def __repr__(self) -> str:
-        return f"TVNFTSMC({self.gains!r})"
+    def extra_start(self, q0: FloatArray, ref0: ReferenceSample) -> FloatArray:
+        """The errors at rest on ``q0``: ``q0 - q_d(0)``, ``-q̇_d(0)``."""
+        return np.concatenate([np.asarray(q0, dtype=float) - ref0.q, -ref0.dq])
 
 
 class TDENFTSMC(CompiledController):

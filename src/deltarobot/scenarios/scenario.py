@@ -163,6 +163,12 @@ class Scenario:
         if not isinstance(self.gear_compensation, bool):
             got = self.gear_compensation
             raise ScenarioError(f"controller.gear_compensation must be true or false, got {got!r}")
+        if self.gear_compensation and self.drive.ideal:
+            raise ScenarioError(
+                "controller.gear_compensation takes the gear's deflection off a drive's motor "
+                "encoder; this scenario has no drive (drive.preset = 'ideal'): name a drive "
+                "preset or set gear_compensation = false"
+            )
         sampled_only = getattr(self.controller, "sampled_only", False)
         if sampled_only and self.mode is not ControlMode.SAMPLED:
             raise ScenarioError(

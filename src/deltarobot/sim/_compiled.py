@@ -109,7 +109,9 @@ def _torque_mode_loop(spec, w, out):
                 for i in range(nz):
                     kbuf[stg, 6 + i] = 0.0
             else:
-                _law(spec, w, ts, 2 * k + stage_ref[stg], False, tau_stage, s_stage)
+                st = _law(spec, w, ts, 2 * k + stage_ref[stg], False, tau_stage, s_stage)
+                if st != 0:
+                    return st, k
                 for i in range(nz):
                     kbuf[stg, 6 + i] = zdot[i]
                 if stg == 0:

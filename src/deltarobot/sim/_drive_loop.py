@@ -25,6 +25,7 @@ from .._jit import njit, njit_kernel
 from .._kinematics_kernels import kinematic_state
 from ..drive._kernels import (
     D_BACKLASH,
+    D_EFFICIENCY,
     D_ENCODER_COUNTS,
     D_INDUCTANCE,
     D_KE,
@@ -194,7 +195,9 @@ def drive_measure(spec, w, ds, k):
             ds.reading[j] = xd[j]
             ds.reading[3 + j] = xd[3 + j]
         if spec.run[R_GEAR_COMPENSATION] != 0.0:
-            ds.reading[j] -= gear_deflection(d, w.tau[j])
+            # before the first command: the torque the gear holds at the start
+            held = w.tau[j] if k > 0 else d[D_EFFICIENCY] * d[D_RATIO] * d[D_KT] * spec.xd0[6 + j]
+            ds.reading[j] -= gear_deflection(d, held)
     measure(spec, w, k, ds.reading)
 
 

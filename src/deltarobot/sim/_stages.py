@@ -19,6 +19,7 @@ from ..dynamics._kernels import N_PARAMS, P_K_BB, P_MG_PLATFORM, model_terms, te
 from ..dynamics.friction import N_FRICTION_PARAMS, friction_torque
 from ..kinematics import DIRECT_SINGULARITY_TOL
 from .records import (
+    CONTROL_FAILED,
     MAX_RATE,
     R_ALIGN,
     R_DELAY,
@@ -141,11 +142,11 @@ def _law(spec, w, t, ri, measured, tau, s):
                 spec.model_params, spec.geom[2], w.q, w.dq, w.u, w.w, w.jac, w.jdot, m0, c0, g0
             )
     period = spec.ratio * spec.h if spec.sampled else 0.0
-    control_law(
+    st = control_law(
         spec.kind, spec.gains, t, period, spec.torque_limit, w.q, w.dq, w.qd, w.dqd, w.ddqd,
         w.z, m0, c0, g0, tau, w.zdot, s,
     )  # fmt: skip
-    return 0
+    return 0 if st == 0 else CONTROL_FAILED
 
 
 @njit_kernel

@@ -43,7 +43,9 @@ def run_stepping(spec: LoopSpec, plant: Any, out: Outputs) -> None:
         The controller's model or MuJoCo blew up (status and step).
     """
     plant.reset(spec.x0[0:3], spec.x0[3:6])
+    plant.set_payload(0.0)  # the loop sets the payload's mass itself, from none
     status, step = stepping_loop(spec, plant.engine(), out)
+    plant.set_payload(0.0)  # and the plant is left as built
     if status == 0 and plant.diverged():  # MuJoCo reset itself without a visible jump
         status, step = DIVERGED, spec.n_steps
     if status != 0:

@@ -25,6 +25,9 @@ FloatArray = NDArray[np.float64]
 
 #: loop status of a non-finite or runaway state (kinematics statuses are below it)
 DIVERGED = 100
+#: loop status of a control law that refused to run (an unknown kind, or a sampled-only
+#: law without its control period)
+CONTROL_FAILED = 101
 #: rad/s: a joint faster than this is a runaway, not a robot
 MAX_RATE = 1.0e3
 #: controller code of a controller written in Python (the generic path)

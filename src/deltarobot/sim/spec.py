@@ -293,6 +293,8 @@ _STATUS_TEXT = {
     K.DIRECT_SINGULAR: "a direct singularity (the platform Jacobian cannot be inverted)",
     K.DEGENERATE: "a degenerate pose",
     R.DIVERGED: "a non-finite or runaway state (|θ̇| > 1000 rad/s or NaN)",
+    R.CONTROL_FAILED: "the control law refused to run (an unknown controller kind, or a "
+    "sampled-only law without its control period)",
 }
 
 
