@@ -15,11 +15,12 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from matplotlib.figure import Figure
 
 import deltarobot as dr
 from deltarobot import workspace as ws_mod
 from deltarobot.cli import main
-from deltarobot.report.workspace_figures import plot_workspace
+from deltarobot.report.workspace_figures import plot_workspace, workspace_samples, workspace_slices
 from deltarobot.workspace import (
     DEFAULT_CONDITION_MAX,
     Cylinder,
@@ -376,6 +377,13 @@ def test_figures_are_written(tmp_path, preset_ws):
     assert [p.name for p in paths] == ["workspace_slices.png", "workspace_samples.png"]
     for p in paths:
         assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and p.stat().st_size > 2000
+
+
+def test_the_figures_are_figures_for_a_notebook(preset_ws):
+    for build in (workspace_slices, workspace_samples):
+        fig = build(preset_ws)
+        assert isinstance(fig, Figure)
+        assert [a.get_xlabel() for a in fig.axes[:2]] == ["x [mm]", "x [mm]"]
 
 
 def test_cli_workspace_writes_summary_and_figures(tmp_path, capsys):

@@ -1,7 +1,8 @@
 """Figures of a :class:`~deltarobot.workspace.Workspace`: dexterity maps and the cylinder.
 
-Two PNGs, drawn headless on bare :class:`matplotlib.figure.Figure` objects (Agg canvas,
-no pyplot):
+Two figures, drawn headless on bare :class:`matplotlib.figure.Figure` objects (Agg
+canvas, no pyplot), :func:`workspace_slices` and :func:`workspace_samples` (in a notebook
+a Figure displays itself), which :func:`plot_workspace` writes as PNGs:
 
 * ``workspace_slices.png``: dexterity ``1/κ`` on the horizontal slice through the
   cylinder's mid height and on the vertical slice ``y = 0``; the usable boundary
@@ -68,7 +69,9 @@ def _outline_cylinder(ax_xy: Axes, ax_xz: Axes, cyl: Cylinder) -> None:
     )
 
 
-def _slices_figure(ws: Workspace) -> Figure:
+def workspace_slices(ws: Workspace) -> Figure:
+    """Dexterity on the XY slice through the cylinder's mid height and the XZ slice
+    ``y = 0``, the usable boundary, the cylinder and each layer's usable radius [mm]."""
     cyl = ws.cylinder
     fig = Figure(figsize=(12, 5.5), layout="constrained")
     FigureCanvasAgg(fig)
@@ -94,7 +97,9 @@ def _slices_figure(ws: Workspace) -> Figure:
     return fig
 
 
-def _samples_figure(ws: Workspace) -> Figure:
+def workspace_samples(ws: Workspace) -> Figure:
+    """The joint-space samples projected on XY and XZ, coloured by dexterity, with the
+    cylinder [mm]."""
     cyl = ws.cylinder
     p = ws.samples_p * MM
     dex = _dexterity(ws.samples_condition)
@@ -140,8 +145,8 @@ def plot_workspace(ws: Workspace, out_dir: str | Path, dpi: int = 120) -> list[P
     out.mkdir(parents=True, exist_ok=True)
     paths = []
     for name, build in (
-        ("workspace_slices.png", _slices_figure),
-        ("workspace_samples.png", _samples_figure),
+        ("workspace_slices.png", workspace_slices),
+        ("workspace_samples.png", workspace_samples),
     ):
         fig = build(ws)
         path = out / name
