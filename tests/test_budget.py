@@ -2,6 +2,7 @@
 
 import dataclasses
 
+import numba
 import pytest
 
 import deltarobot as dr
@@ -36,12 +37,16 @@ def test_a_run_that_would_not_fit_is_refused_at_once(changes):
         dr.simulate(sc)  # before allocating: a MemoryError or the machine's swap otherwise
 
 
-def test_a_batch_is_checked_as_a_whole(monkeypatch):
+def test_a_batch_holds_one_run_per_thread(monkeypatch):
+    """A batch keeps no series: its memory is one run's series per thread, whatever its
+    size (the runs' metrics are computed in the kernel)."""
     sc = dataclasses.replace(dr.load_scenario("thesis-circle"), duration=2.5)
-    monkeypatch.setenv(budget.BUDGET_VARIABLE, str(budget.run_bytes(2500, 9) * 3))
-    with pytest.raises(ResourceError, match=r"a batch of 8 runs.*--chunk"):
+    threads = numba.get_num_threads()
+    monkeypatch.setenv(budget.BUDGET_VARIABLE, str(budget.run_bytes(2500, 9) * threads))
+    assert len(run_jobs([Job(i, sc) for i in range(4 * threads)])) == 4 * threads
+    monkeypatch.setenv(budget.BUDGET_VARIABLE, str(budget.run_bytes(2500, 9) * threads - 1))
+    with pytest.raises(ResourceError, match=rf"{threads} runs of 2500 steps at once"):
         run_jobs([Job(i, sc) for i in range(8)])
-    assert len(run_jobs([Job(i, sc) for i in range(2)])) == 2
 
 
 def test_simulate_takes_a_scenario():

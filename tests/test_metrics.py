@@ -2,6 +2,7 @@
 
 import json
 
+import metrics_numpy
 import numpy as np
 import pytest
 
@@ -27,7 +28,26 @@ def test_rms_convergence_and_chattering_by_hand():
 def test_never_converging_run_reports_inf():
     t = np.linspace(0, 3, 31)
     e = np.full((31, 3), 0.1)
-    assert metrics.convergence_time(t, e) == np.inf
+    z = np.zeros((31, 3))
+    assert metrics.compute(t, e, z, z, z, z, z).convergence_time_s == np.inf
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_compiled_pass_agrees_with_numpy(seed):
+    """The one compiled pass against the NumPy definitions, on random series: a noisy
+    error that settles at a random time, spikes, a NaN-free torque with jumps."""
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(300, 3000))
+    t = np.sort(rng.uniform(0.0, 6.0, n))
+    t[0] = 0.0
+    settle = rng.uniform(0.0, 7.0)
+    q = rng.normal(0.0, 1e-3, (n, 3)) + np.where(t[:, None] < settle, 0.02, 0.0)
+    q_ref, dq, tau, p, p_ref = (rng.normal(0.0, s, (n, 3)) for s in (0.5, 2.0, 3.0, 0.1, 0.1))
+    t_steady, tol = rng.uniform(0.5, 4.0), 5e-3
+    got = metrics.compute(t, q + q_ref, q_ref, dq, tau, p, p_ref, t_steady, tol).to_dict()
+    want = metrics_numpy.compute(t, q + q_ref, q_ref, dq, tau, p, p_ref, t_steady, tol)
+    for name, value in want.items():
+        assert got[name] == pytest.approx(value, rel=1e-12, abs=0.0), name
 
 
 def test_short_run_is_a_clear_error():

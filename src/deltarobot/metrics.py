@@ -1,7 +1,8 @@
 """Tracking metrics, computed here and nowhere else.
 
 Every metric is a pure function of time series; :func:`compute` gathers them for a
-run. Definitions (also in docs/metrics.md):
+run in one compiled pass (:mod:`deltarobot._metric_kernels`, which the batch engine also
+calls inside its loop). Definitions (also in docs/metrics.md):
 
 * RMS joint error [rad] and RMS end-effector error per axis [m] over ``t >= t_steady``
   (2 s by default, the thesis's "steady state before 2 s");
@@ -24,6 +25,8 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
+
+from ._metric_kernels import METRICS, N_METRICS, STEADY_SLACK, metric_vector
 
 FloatArray = NDArray[np.float64]
 
@@ -60,36 +63,21 @@ class Metrics:
         return asdict(self)
 
 
-def _steady(t: FloatArray, t_steady: float) -> NDArray[np.bool_]:
-    mask = t >= t_steady - 1e-12
-    if mask.sum() < 2:
+def _check_steady(t: FloatArray, t_steady: float) -> None:
+    if int(np.count_nonzero(t >= t_steady - STEADY_SLACK)) < 2:
         raise ValueError(
             f"the run ends at t={t[-1]:.6g} s, before the steady-state window t >= {t_steady} s; "
             "run longer or lower t_steady"
         )
-    return mask
 
 
-def rms(x: FloatArray, axis: int = 0) -> FloatArray:
-    """Root mean square along ``axis``."""
-    return np.sqrt(np.mean(np.square(x), axis=axis))
-
-
-def convergence_time(t: FloatArray, error: FloatArray, tol: float = CONVERGENCE_TOL) -> float:
-    """Earliest time after which every ``|error|`` (N, 3) stays below ``tol``; inf if never."""
-    outside = np.any(np.abs(error) >= tol, axis=1)
-    if not outside.any():
-        return float(t[0])
-    last = int(np.flatnonzero(outside)[-1])
-    return float(t[last + 1]) if last + 1 < t.size else float("inf")
-
-
-def chattering_index(t: FloatArray, tau: FloatArray) -> float:
-    """Mean over joints of the total variation of ``tau`` (N, 3) per second [N m/s]."""
-    duration = t[-1] - t[0]
-    if duration <= 0:
-        return 0.0
-    return float(np.mean(np.sum(np.abs(np.diff(tau, axis=0)), axis=0)) / duration)
+def from_vector(vector: FloatArray, t_steady: float, tol: float) -> Metrics:
+    """The :class:`Metrics` of a metric vector (layout ``_metric_kernels.METRICS``)."""
+    fields: dict[str, Any] = {
+        name: list(value) if isinstance(value, tuple) else value
+        for name, value in METRICS.unpack(vector).items()
+    }
+    return Metrics(**fields, t_steady_s=float(t_steady), convergence_tol_rad=float(tol))
 
 
 def time_at_limit(
@@ -98,18 +86,12 @@ def time_at_limit(
     """The fraction of the samples at ``t >= t_steady`` where a joint torque of ``tau``
     (N, 3) [N m] is at ``±limit``, and the joints (1-based) that reach it there; ``(0, ())``
     without a limit or a steady window."""
-    steady = t >= t_steady - 1e-12
+    steady = t >= t_steady - STEADY_SLACK
     if not math.isfinite(limit) or not steady.any():
         return 0.0, ()
     at = np.abs(tau[steady]) >= limit * (1 - 1e-9)
     joints = tuple(int(j) + 1 for j in np.flatnonzero(at.any(axis=0)))
     return float(at.any(axis=1).mean()), joints
-
-
-def control_energy(t: FloatArray, tau: FloatArray, dq: FloatArray) -> float:
-    """Mechanical work delivered by the motors, ``∫ Σ |τ_i θ̇_i| dt`` [J]."""
-    power = np.sum(np.abs(tau * dq), axis=1)
-    return float(np.sum(0.5 * (power[1:] + power[:-1]) * np.diff(t)))
 
 
 def compute(
@@ -130,23 +112,10 @@ def compute(
     ValueError
         The run is shorter than ``t_steady``.
     """
-    steady = _steady(t, t_steady)
-    e = q - q_ref
-    ep = p - p_ref
-    return Metrics(
-        rms_joint_error_rad=rms(e[steady]).tolist(),
-        rms_xyz_error_m=rms(ep[steady]).tolist(),
-        max_joint_error_rad=np.max(np.abs(e[steady]), axis=0).tolist(),
-        max_xyz_error_m=np.max(np.abs(ep[steady]), axis=0).tolist(),
-        convergence_time_s=convergence_time(t, e, tol),
-        peak_torque_Nm=np.max(np.abs(tau), axis=0).tolist(),
-        peak_steady_torque_Nm=np.max(np.abs(tau[steady]), axis=0).tolist(),
-        rms_torque_Nm=rms(tau).tolist(),
-        chattering_Nm_per_s=chattering_index(t[steady], tau[steady]),
-        control_energy_J=control_energy(t, tau, dq),
-        t_steady_s=float(t_steady),
-        convergence_tol_rad=float(tol),
-    )
+    _check_steady(t, t_steady)
+    vector = np.empty(N_METRICS)
+    metric_vector(t, q, q_ref, dq, tau, p, p_ref, t_steady, tol, vector)
+    return from_vector(vector, t_steady, tol)
 
 
 def with_drive(m: Metrics, drive: dict[str, Any], duration: float) -> Metrics:

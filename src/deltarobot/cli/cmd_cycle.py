@@ -258,10 +258,12 @@ def run_cycle(args: argparse.Namespace) -> int:
         + ("sustainable" if th["sustainable"] else "not sustainable back to back")
     )
     if not th["sustainable"]:
-        share, cool = sustainable_share(
-            lambda x: plan_cycle(**dict(kwargs, torque_share=x, grid=min(args.grid, 1000))),
-            tol=0.01,
-        )
+
+        def plan_at(share: float) -> Any:
+            options: dict[str, Any] = dict(kwargs, torque_share=share, grid=min(args.grid, 1000))
+            return plan_cycle(**options)
+
+        share, cool = sustainable_share(plan_at, tol=0.01)
         th["sustainable_torque_share"] = share
         th["sustainable_share_cycle_time_s"] = cool.cycle_time
         th["sustainable_share_picks_per_minute"] = cool.picks_per_minute

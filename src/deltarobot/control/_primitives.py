@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 
+from .._elementary import tanh
 from .._jit import njit_kernel
 
 # switching functions
@@ -18,7 +19,7 @@ SW_ARCTAN = 3
 def switch(code, param, x):
     """The switching function ``code`` (``SW_*``) with parameter ``param`` at ``x``."""
     if code == SW_TANH:
-        return math.tanh(x / param)
+        return tanh(x / param)
     if code == SW_ARCTAN:
         return math.atan(param * x)
     if code == SW_SATURATION:

@@ -27,8 +27,6 @@ one kinematics pass, and adds the scenario's friction itself.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from .._jit import njit, njit_kernel
@@ -75,13 +73,13 @@ def model_terms(geom, params, theta, dtheta, work, p, jac, jdot, m_out, c_out, g
     if status != OK:
         return status
     terms_from_kinematics(
-        params, geom[2], theta, dtheta, work[W_U], work[W_W], jac, jdot, m_out, c_out, g_out
+        params, geom[2], dtheta, work[W_U], work[W_W], jac, jdot, m_out, c_out, g_out
     )
     return OK
 
 
 @njit_kernel
-def terms_from_kinematics(params, rf, theta, dtheta, u, w, jac, jdot, m_out, c_out, g_out):
+def terms_from_kinematics(params, rf, dtheta, u, w, jac, jdot, m_out, c_out, g_out):
     """M, C, G from kinematics already computed (``u``, ``w``, ``J``, ``J̇`` of
     ``kinematic_state``), so that two models of one geometry share one kinematics pass."""
     k_aa = params[P_K_AA]
@@ -89,13 +87,16 @@ def terms_from_kinematics(params, rf, theta, dtheta, u, w, jac, jdot, m_out, c_o
     k_bb = params[P_K_BB]
     for i in range(3):
         for k in range(3):
-            mm = 0.0
             cc = 0.0
             for m in range(3):
-                mm += jac[m, i] * jac[m, k]
                 cc += jac[m, i] * jdot[m, k]
-            m_out[i, k] = k_bb * mm
             c_out[i, k] = k_bb * cc
+        for k in range(i, 3):  # J^T J is symmetric: the same products, the same sums
+            mm = 0.0
+            for m in range(3):
+                mm += jac[m, i] * jac[m, k]
+            m_out[i, k] = k_bb * mm
+            m_out[k, i] = m_out[i, k]
         m_out[i, i] += params[P_I_JOINT] + k_aa * rf * rf
         c_out[i, i] += params[P_DAMPING]
     if k_ab != 0.0:
@@ -110,11 +111,8 @@ def terms_from_kinematics(params, rf, theta, dtheta, u, w, jac, jdot, m_out, c_o
                 jw = jac[0, k] * w[i, 0] + jac[1, k] * w[i, 1] + jac[2, k] * w[i, 2]
                 c_out[k, i] += k_ab * jw * dtheta[i]
     g = params[P_G]
-    for i in range(3):
-        g_out[i] = (
-            -params[P_MG_ELBOW] * g * rf * math.cos(theta[i])
-            + params[P_MG_PLATFORM] * g * jac[2, i]
-        )
+    for i in range(3):  # the elbow's height falls as rf cos θ_i rises: u[i, 2] = -rf cos θ_i
+        g_out[i] = params[P_MG_ELBOW] * g * u[i, 2] + params[P_MG_PLATFORM] * g * jac[2, i]
 
 
 @njit_kernel

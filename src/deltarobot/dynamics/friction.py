@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from .._elementary import tanh
 from .._jit import njit, njit_kernel
 from .._layout import Layout
 from .._validate import checked
@@ -78,7 +79,7 @@ def friction_torque(fparams, theta, dtheta, out):
             dry += stribeck * math.exp(-x * x)
         if ripple != 0.0:
             dry *= 1.0 + ripple * math.cos(order * theta[i] + phase)
-        out[i] = viscous * w + (dry * math.tanh(w / v_s) if dry != 0.0 else 0.0)
+        out[i] = viscous * w + (dry * tanh(w / v_s) if dry != 0.0 else 0.0)
 
 
 @njit

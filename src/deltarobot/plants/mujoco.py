@@ -136,8 +136,12 @@ class MujocoPlant:
         self._qpos = self.data.qpos
         self._qvel = self.data.qvel
         self._qfrc = self.data.qfrc_applied
-        self._warn_acc = self.data.warning[mujoco.mjtWarning.mjWARN_BADQACC]
-        self._warn_vel = self.data.warning[mujoco.mjtWarning.mjWARN_BADQVEL]
+        # the warnings MuJoCo counts when it resets a blown-up state (4.x flags a bad
+        # position where 3.x flagged the acceleration or velocity)
+        self._blow_up_warnings = [
+            self.data.warning[getattr(mujoco.mjtWarning, name)]
+            for name in ("mjWARN_BADQACC", "mjWARN_BADQVEL", "mjWARN_BADQPOS")
+        ]
         self._nsub: dict[float, int] = {}
         self._mj_step_address: int | None = None
         self.payload = 0.0
@@ -284,9 +288,9 @@ class MujocoPlant:
         )  # fmt: skip
 
     def diverged(self) -> bool:
-        """Whether MuJoCo has met a non-finite or huge acceleration or velocity since the
-        last :meth:`reset` (it then resets its state itself)."""
-        return bool(self._warn_acc.number or self._warn_vel.number)
+        """Whether MuJoCo has met a non-finite or huge position, acceleration or
+        velocity since the last :meth:`reset` (it then resets its state itself)."""
+        return any(warning.number for warning in self._blow_up_warnings)
 
     # -- inspection -------------------------------------------------------------------
 

@@ -35,6 +35,7 @@ from typing import Any
 
 from .._jit import njit, njit_kernel, njit_parallel, prange
 from .._kinematics_kernels import kinematic_state
+from .._metric_kernels import metric_vector
 from ._drive_loop import run_drive
 from ._stages import (
     SING_TOL,
@@ -45,7 +46,7 @@ from ._stages import (
     plant_acceleration,
     seed_noise,
 )
-from .records import DIVERGED, LoopSpec, Outputs, has_drive, new_scratch
+from .records import DIVERGED, LoopSpec, has_drive, new_outputs, new_scratch
 
 
 @njit
@@ -153,27 +154,43 @@ def run_of(batch, b):
 
 
 @njit
-def outputs_of(out, b):
-    """Run ``b``'s :class:`Outputs` in a batch's."""
-    return Outputs(
-        out.x[b], out.tau[b], out.s[b], out.p[b], out.i[b], out.u[b], out.qm[b], out.stats[b]
-    )
+def summarise(spec, out, grid, sums, b, status, last_step):
+    """Row ``b`` of ``sums`` (:class:`Summaries`) from one run's ``out``: its status, the
+    state at its last good step, the drive's statistics and end currents, and, when it
+    finished, its metric vector (``grid``: :class:`MetricGrid`)."""
+    sums.status[b] = status
+    sums.last_step[b] = last_step
+    sums.x_last[b, :] = out.x[min(last_step, spec.n_steps)]
+    sums.stats[b] = out.stats
+    sums.current_ends[b, 0] = out.i[0]
+    sums.current_ends[b, 1] = out.i[out.i.shape[0] - 1]
+    if status == 0:
+        metric_vector(
+            grid.t, out.x[:, 0:3], spec.q_ref[::2], out.x[:, 3:6], out.tau, out.p, grid.p_ref,
+            grid.t_steady, grid.tol, sums.metrics[b],
+        )  # fmt: skip
 
 
 @njit_parallel
-def run_batch(batch, out, status, last_step):
-    """:func:`run_one` for every run of ``batch`` (per-run fields with a leading run
-    axis, see ``records.PER_RUN``), in parallel; ``out`` likewise, status and last step
-    (B,) int64."""
+def run_batch(batch, grid, sums):
+    """:func:`run_one` for every run of ``batch`` (per-run fields with a leading run axis,
+    see ``records.PER_RUN``), in parallel, keeping no series: each run's series in a buffer
+    of its own, freed after its :func:`summarise` into ``sums`` (:class:`Summaries`)."""
     for b in prange(batch.x0.shape[0]):
-        status[b], last_step[b] = run_one(run_of(batch, b), outputs_of(out, b))
+        spec = run_of(batch, b)
+        out = new_outputs(spec.n_steps, spec.nz, False)
+        status, last_step = run_one(spec, out)
+        summarise(spec, out, grid, sums, b, status, last_step)
 
 
 @njit_parallel
-def run_batch_drive(batch, out, status, last_step):
+def run_batch_drive(batch, grid, sums):
     """:func:`run_batch` for a batch with the drive chain (``run_drive``)."""
     for b in prange(batch.x0.shape[0]):
-        status[b], last_step[b] = run_drive(run_of(batch, b), outputs_of(out, b))
+        spec = run_of(batch, b)
+        out = new_outputs(spec.n_steps, spec.nz, True)
+        status, last_step = run_drive(spec, out)
+        summarise(spec, out, grid, sums, b, status, last_step)
 
 
 def loop_kernel(spec: LoopSpec) -> Any:

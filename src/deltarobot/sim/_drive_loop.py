@@ -361,7 +361,7 @@ def run_drive(spec, out):
 def drive_summary(drive: FloatArray, stats: FloatArray, current: FloatArray, substeps: int) -> dict:
     """The loop's drive integrals of one run as ``info["drive"]`` holds them (the input of
     :func:`deltarobot.metrics.with_drive`): ``drive`` (N_DRIVE,), ``stats`` (3, N_STATS),
-    the logged ``current`` (N + 1, 3) [A]."""
+    ``current`` (K, 3) [A], the logged current or just its first and last rows."""
     inductance = float(drive[D_INDUCTANCE])
     return {
         "peak_current_A": stats[:, S_PEAK_CURRENT].tolist(),

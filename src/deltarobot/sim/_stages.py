@@ -39,12 +39,16 @@ SING_TOL = DIRECT_SINGULARITY_TOL
 
 @njit_kernel
 def disturbance(dist, t, out):
-    """Sum of sinusoids per joint: ``dist[j, k] = (amplitude [N m], ω [rad/s], phase [rad])``."""
+    """Sum of sinusoids per joint: ``dist[j, k] = (amplitude [N m], ω [rad/s], phase [rad])``.
+    A sinusoid whose frequency and phase equal the previous joint's is evaluated once."""
     for j in range(3):
-        acc = 0.0
-        for k in range(dist.shape[1]):
-            acc += dist[j, k, 0] * math.sin(dist[j, k, 1] * t + dist[j, k, 2])
-        out[j] = acc
+        out[j] = 0.0
+    for k in range(dist.shape[1]):
+        wave = 0.0
+        for j in range(3):
+            if j == 0 or dist[j, k, 1] != dist[j - 1, k, 1] or dist[j, k, 2] != dist[j - 1, k, 2]:
+                wave = math.sin(dist[j, k, 1] * t + dist[j, k, 2])
+            out[j] += dist[j, k, 0] * wave
 
 
 @njit_kernel
@@ -139,7 +143,7 @@ def _law(spec, w, t, ri, measured, tau, s):
                 return st
         else:
             terms_from_kinematics(
-                spec.model_params, spec.geom[2], w.q, w.dq, w.u, w.w, w.jac, w.jdot, m0, c0, g0
+                spec.model_params, spec.geom[2], w.dq, w.u, w.w, w.jac, w.jdot, m0, c0, g0
             )
     period = spec.ratio * spec.h if spec.sampled else 0.0
     st = control_law(
@@ -166,7 +170,7 @@ def plant_acceleration(spec, w, t):
         w.pp[i] = spec.plant_params[i]
     w.pp[P_K_BB] += extra
     w.pp[P_MG_PLATFORM] += extra
-    terms_from_kinematics(w.pp, spec.geom[2], w.q, w.dq, w.u, w.w, w.jac, w.jdot, w.m, w.c, w.g)
+    terms_from_kinematics(w.pp, spec.geom[2], w.dq, w.u, w.w, w.jac, w.jdot, w.m, w.c, w.g)
     disturbance(spec.dist, t, w.td)
     fric = spec.run[R_FRICTION : R_FRICTION + N_FRICTION_PARAMS]
     for i in range(N_FRICTION_PARAMS):

@@ -17,6 +17,7 @@ from numpy.typing import NDArray
 from .._jit import njit
 from .._kinematics_kernels import N_WORK, W_U, W_W
 from .._layout import Layout
+from .._metric_kernels import N_METRICS
 from ..drive._kernels import D_ACTIVE
 from ..dynamics._kernels import N_PARAMS
 from ..dynamics.friction import N_FRICTION_PARAMS
@@ -134,20 +135,60 @@ class Outputs(NamedTuple):
     stats: FloatArray
 
 
-def new_outputs(n_steps: int, nz: int, batch: int | None = None, drive: bool = False) -> Outputs:
-    """Zeroed :class:`Outputs` for ``n_steps`` steps (with a run axis if ``batch``); the
-    drive's series (one row each unless ``drive``) and its per-joint statistics (3, N_STATS)."""
-    lead = () if batch is None else (batch,)
+@njit
+def new_outputs(n_steps, nz, drive=False):
+    """Zeroed :class:`Outputs` of one run of ``n_steps`` steps: the drive's series one row
+    each unless ``drive``, its per-joint statistics (3, N_STATS)."""
     rows = n_steps + 1 if drive else 1
     return Outputs(
-        np.zeros((*lead, n_steps + 1, 6 + nz)),
-        np.zeros((*lead, n_steps + 1, 3)),
-        np.zeros((*lead, n_steps + 1, 3)),
-        np.zeros((*lead, n_steps + 1, 3)),
-        np.zeros((*lead, rows, 3)),
-        np.zeros((*lead, rows, 3)),
-        np.zeros((*lead, rows, 3)),
-        np.zeros((*lead, 3, N_STATS)),
+        np.zeros((n_steps + 1, 6 + nz)),
+        np.zeros((n_steps + 1, 3)),
+        np.zeros((n_steps + 1, 3)),
+        np.zeros((n_steps + 1, 3)),
+        np.zeros((rows, 3)),
+        np.zeros((rows, 3)),
+        np.zeros((rows, 3)),
+        np.zeros((3, N_STATS)),
+    )
+
+
+class MetricGrid(NamedTuple):
+    """What the in-loop metrics of a batch share: the sample times ``t`` (N + 1,) [s], the
+    platform reference ``p_ref`` (N + 1, 3) [m], the steady window's start [s] and the
+    convergence tolerance [rad] (``deltarobot.metrics``)."""
+
+    t: FloatArray
+    p_ref: FloatArray
+    t_steady: float
+    tol: float
+
+
+class Summaries(NamedTuple):
+    """What a batch keeps of each run instead of its series (leading run axis B).
+
+    metrics : (B, N_METRICS) metric vectors (``_metric_kernels.METRICS``; finished runs);
+    x_last : (B, 6 + nz) state at the last good step; stats : (B, 3, N_STATS) drive
+    statistics; current_ends : (B, 2, 3) drive current [A] at the first and last step;
+    status, last_step : (B,) int64 loop status and last good step.
+    """
+
+    metrics: FloatArray
+    x_last: FloatArray
+    stats: FloatArray
+    current_ends: FloatArray
+    status: NDArray[np.int64]
+    last_step: NDArray[np.int64]
+
+
+def new_summaries(batch: int, nz: int) -> Summaries:
+    """Zeroed :class:`Summaries` of ``batch`` runs with ``nz`` controller states."""
+    return Summaries(
+        np.zeros((batch, N_METRICS)),
+        np.zeros((batch, 6 + nz)),
+        np.zeros((batch, 3, N_STATS)),
+        np.zeros((batch, 2, 3)),
+        np.zeros(batch, dtype=np.int64),
+        np.zeros(batch, dtype=np.int64),
     )
 
 

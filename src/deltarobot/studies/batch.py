@@ -1,10 +1,11 @@
 """The batch engine: many closed loops at once on the compiled path, metrics per run.
 
 :func:`run_jobs` turns a list of :class:`Job` (one scenario each) into the batch record
-of :func:`deltarobot.sim._compiled.run_batch`, which runs them in parallel over all cores
-(``numba.prange``), and computes each run's metrics with :func:`deltarobot.metrics.compute`
-right after its chunk; the time series of a chunk, ``(B, N + 1, ...)`` arrays, are then
-dropped, so memory stays bounded by the chunk size.
+of :func:`deltarobot.sim._compiled.run_batch`, which runs them in parallel over
+all cores (``numba.prange``) and computes each run's metrics in the same kernel right after
+the run (the compiled pass :func:`deltarobot.metrics.compute` makes); a run's series live
+in a buffer of its thread and are dropped, so a study keeps no time series and its memory
+is one run's series per thread.
 
 Each run's specification comes from :func:`deltarobot.sim.spec.build_spec`, the same
 function :func:`deltarobot.simulate` uses, so a batch run gives what ``simulate`` gives
@@ -17,6 +18,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 from numpy.typing import NDArray
 
@@ -28,7 +30,7 @@ from ..metrics import Metrics
 from ..scenarios import PlantKind, Scenario
 from ..sim import _compiled as C
 from ..sim._drive_loop import drive_summary
-from ..sim.records import LoopSpec, has_drive, new_outputs
+from ..sim.records import LoopSpec, MetricGrid, has_drive, new_summaries
 from ..sim.spec import build_spec, diverged, half_step_reference, stack_specs
 from .errors import StudyError
 
@@ -36,6 +38,9 @@ FloatArray = NDArray[np.float64]
 
 #: runs per call of ``run_batch`` unless told otherwise (memory ~ 2 MB per run at 10 s)
 DEFAULT_CHUNK = 32
+
+#: the steady window's start [s] and the convergence tolerance [rad] of a study's metrics
+_METRIC_WINDOW = (_metrics.T_STEADY, _metrics.CONVERGENCE_TOL)
 
 #: loop status 0: finished
 OK = 0
@@ -161,8 +166,9 @@ def run_jobs(jobs: Sequence[Job]) -> list[Outcome]:
     ----------
     jobs : sequence of Job
         Runs that share the fields listed in ``_SHARED`` and one controller family;
-        the chunk size is ``len(jobs)`` (memory ~ ``len(jobs) * (N + 1) * (18 + nz) * 8``
-        bytes).
+        the chunk size is ``len(jobs)``. No series are kept: each run's metrics are
+        computed in the loop's kernel right after it (memory ~ one run's series,
+        ``(N + 1) * (18 + nz) * 8`` bytes, per thread).
 
     Returns
     -------
@@ -180,38 +186,36 @@ def run_jobs(jobs: Sequence[Job]) -> list[Outcome]:
     if not jobs:
         return []
     first = jobs[0].scenario
-    check_memory(
-        len(jobs)
-        * run_bytes(first.timing.n_steps, int(first.controller.n_states), not first.drive.ideal),
-        f"a batch of {len(jobs)} runs of {first.timing.n_steps} steps",
-        "run smaller chunks (--chunk) or shorter runs",
-    )
     spec = batch_spec(jobs)
     ref = half_step_reference(first)
-    b = len(jobs)
-    n = spec.n_steps
+    threads = min(len(jobs), numba.get_num_threads())
+    check_memory(
+        threads
+        * run_bytes(first.timing.n_steps, int(first.controller.n_states), not first.drive.ideal),
+        f"{threads} runs of {first.timing.n_steps} steps at once (one per thread)",
+        "run shorter runs or on fewer threads (NUMBA_NUM_THREADS)",
+    )
+    grid = MetricGrid(
+        ref.t[::2].copy(), ref.p[::2].copy(), _metrics.T_STEADY, _metrics.CONVERGENCE_TOL
+    )
+    sums = new_summaries(len(jobs), spec.nz)
     drive = has_drive(spec)
-    out = new_outputs(n, spec.nz, batch=b, drive=drive)
-    status = np.zeros(b, dtype=np.int64)
-    last = np.zeros(b, dtype=np.int64)
     kernel = C.run_batch_drive if drive else C.run_batch
     with first_call(kernel):
-        kernel(spec, out, status, last)
-    t = ref.t[::2]
-    q_ref = ref.q[::2]
-    p_ref = ref.p[::2]
+        kernel(spec, grid, sums)
     outcomes = []
     for i, job in enumerate(jobs):
-        st = int(status[i])
+        st = int(sums.status[i])
         if st != OK:
-            step = int(last[i])
-            err = diverged(job.scenario, st, step, out.x[i, min(step, n)], spec.h)
+            step = int(sums.last_step[i])
+            err = diverged(job.scenario, st, step, sums.x_last[i], spec.h)
             outcomes.append(Outcome(job.index, st, str(err), None, step * spec.h))
             continue
-        x = out.x[i]
-        m = _metrics.compute(t, x[:, 0:3], q_ref, x[:, 3:6], out.tau[i], out.p[i], p_ref)
+        m = _metrics.from_vector(sums.metrics[i], grid.t_steady, grid.tol)
         if drive:
-            summary = drive_summary(spec.drive[i], out.stats[i], out.i[i], spec.substeps)
+            summary = drive_summary(
+                spec.drive[i], sums.stats[i], sums.current_ends[i], spec.substeps
+            )
             m = _metrics.with_drive(m, summary, first.duration)
         outcomes.append(Outcome(job.index, OK, "", m, first.duration))
     return outcomes
