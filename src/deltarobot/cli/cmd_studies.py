@@ -76,7 +76,7 @@ def _run_with_backend(args: argparse.Namespace, folder: Path, fn: Any, **kwargs:
     log.addHandler(handler)
     propagate, log.propagate = log.propagate, False
     try:
-        return fn(backend=backend, chunk=args.chunk, progress=not args.no_progress, **kwargs)
+        res = fn(backend=backend, chunk=args.chunk, progress=not args.no_progress, **kwargs)
     except KeyboardInterrupt:
         done = _saved(folder)
         print(
@@ -89,6 +89,10 @@ def _run_with_backend(args: argparse.Namespace, folder: Path, fn: Any, **kwargs:
         log.removeHandler(handler)
         log.propagate = propagate
         backend.close()
+    placement = getattr(backend, "placement", None)  # Ray: the chunks each node ran
+    if placement is not None and (line := placement()):
+        print(line)
+    return res
 
 
 def _study(args: argparse.Namespace, sc: Scenario, out: Path, fn: Any, **kwargs: Any) -> Any:

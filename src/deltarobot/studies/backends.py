@@ -9,14 +9,15 @@ Ray run gives the same numbers as a local one.
   this machine's cores (numba threads).
 * :class:`RayBackend`: each chunk is a Ray task (one CPU, numba limited to one thread
   in it), on an existing cluster (``address="auto"``, ``"ray://host:10001"``) or a
-  local one started for the study. Needs the ``ray`` extra (``pip install
+  local one started for the study; it counts the chunks each node ran
+  (:meth:`RayBackend.placement`). Needs the ``ray`` extra (``pip install
   'deltarobot[ray]'``); imported only when used.
 """
 
 from __future__ import annotations
 
 import os
-from collections import deque
+from collections import Counter, deque
 from collections.abc import Iterable, Iterator, Sequence
 from typing import Any, Protocol
 
@@ -57,12 +58,16 @@ class LocalBackend:
         self.close()
 
 
-def _ray_chunk(plan: Plan, indices: Sequence[int], threads: int) -> list[dict[str, Any]]:
-    """The body of a Ray task: one chunk, numba held to ``threads`` threads."""
+def _ray_chunk(
+    plan: Plan, indices: Sequence[int], threads: int
+) -> tuple[str, list[dict[str, Any]]]:
+    """The body of a Ray task: one chunk, numba held to ``threads`` threads; the id of
+    the node it ran on, and its rows."""
     import numba
+    import ray
 
     numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
-    return run_chunk(plan, indices)
+    return ray.get_runtime_context().get_node_id(), run_chunk(plan, indices)
 
 
 def import_ray() -> Any:
@@ -138,22 +143,42 @@ class RayBackend:
         cpus = int(ray.cluster_resources().get("CPU", 1))
         self.max_in_flight = max_in_flight or max(2, 2 * cpus // threads_per_task)
         self._task = ray.remote(num_cpus=threads_per_task, max_retries=2)(_ray_chunk)
+        #: chunks run on each node (by Ray node id), over every :meth:`map`
+        self.chunks_per_node: Counter[str] = Counter()
 
     def map(self, plan: Plan, chunks: Iterable[Sequence[int]]) -> Iterator[list[dict[str, Any]]]:
         """Rows of each chunk, in the order of ``chunks`` (tasks run ahead, in parallel)."""
         ray = self._ray
         plan_ref = ray.put(plan)
         waiting: deque[Any] = deque()
+
+        def collect() -> list[dict[str, Any]]:
+            node, rows = ray.get(waiting.popleft())
+            self.chunks_per_node[node] += 1
+            return rows
+
         try:
             for chunk in chunks:
                 waiting.append(self._task.remote(plan_ref, list(chunk), self.threads))
                 if len(waiting) >= self.max_in_flight:
-                    yield ray.get(waiting.popleft())
+                    yield collect()
             while waiting:
-                yield ray.get(waiting.popleft())
+                yield collect()
         finally:
             for ref in waiting:  # interrupted: drop what is still queued
                 ray.cancel(ref, force=True)
+
+    def placement(self) -> str:
+        """``ray: 8 chunks ran on 2 nodes (1a2b3c4d: 5, 5e6f7a8b: 3)``: the chunks each
+        node ran (by the first 8 hex digits of its Ray node id, most first); empty before
+        any chunk came back."""
+        if not self.chunks_per_node:
+            return ""
+        counts = self.chunks_per_node.most_common()
+        total = sum(n for _, n in counts)
+        nodes = f"{len(counts)} node" + ("s" if len(counts) > 1 else "")
+        each = ", ".join(f"{node[:8]}: {n}" for node, n in counts)
+        return f"ray: {total} chunks ran on {nodes} ({each})"
 
     def close(self) -> None:
         """Shut down the local Ray this backend started (a joined cluster is left alone)."""
