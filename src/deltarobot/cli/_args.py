@@ -97,12 +97,15 @@ def float_above(low: float) -> Callable[[str], float]:
     return convert
 
 
-def float_within(low: float, high: float) -> Callable[[str], float]:
-    """A converter to a finite float in ``[low, high]`` (argparse names the option)."""
+def float_within(low: float, high: float, *, low_open: bool = False) -> Callable[[str], float]:
+    """A converter to a finite float in ``[low, high]`` (``(low, high]`` with ``low_open``;
+    argparse names the option)."""
 
     def convert(text: str) -> float:
         value = _float(text)
-        return float(_checked(lambda: _validate.real(value, "", low=low, high=high)))
+        return float(
+            _checked(lambda: _validate.real(value, "", low=low, high=high, low_open=low_open))
+        )
 
     convert.__name__ = "number"
     return convert

@@ -20,8 +20,9 @@ from numpy.typing import NDArray
 
 from .._compiling import first_call, is_first_call
 from ..budget import check_memory, run_bytes
-from ..errors import ResultWarning, ScenarioError
+from ..errors import InvalidInputError, ResultWarning, ScenarioError
 from ..metrics import T_STEADY, time_at_limit
+from ..references import JointReference
 from ..scenarios import PlantKind, Scenario
 from ..trajectories import name_of
 from . import _compiled as C
@@ -108,8 +109,13 @@ def run_spec(scenario: Scenario, spec: LoopSpec) -> Outputs:
     return out
 
 
-def simulate(scenario: Scenario) -> SimulationResult:
+def simulate(scenario: Scenario, reference: JointReference | None = None) -> SimulationResult:
     """Run ``scenario`` and return its :class:`SimulationResult`.
+
+    ``reference``, when given, is tracked instead of the scenario's trajectory: a
+    :class:`JointReference` on the loop's half-step grid (the times of
+    ``half_step_reference(scenario)``), e.g. one with a learned correction
+    (:mod:`deltarobot.learning`); the result's ``q_ref``, ``dq_ref``, ``p_ref`` are its own.
 
     Raises
     ------
@@ -124,6 +130,8 @@ def simulate(scenario: Scenario) -> SimulationResult:
         The run would need more memory than the budget (``deltarobot.budget``).
     MissingExtraError
         A MuJoCo plant without the ``mujoco`` extra installed.
+    InvalidInputError
+        ``reference`` is not a JointReference on the loop's half-step grid.
     """
     start = time.perf_counter()
     if not isinstance(scenario, Scenario):
@@ -138,7 +146,10 @@ def simulate(scenario: Scenario) -> SimulationResult:
         f"a run of {timing.n_steps} steps ({scenario.duration:g} s at {timing.step:g} s)",
         "shorten simulation.duration or lengthen simulation.dt",
     )
-    reference = half_step_reference(scenario)
+    if reference is None:
+        reference = half_step_reference(scenario)
+    else:
+        _check_grid(reference, timing.n_steps, timing.step)
     spec = build_spec(scenario, reference)
     path = loop_path(scenario)
     # a kernel the path calls: compiled in this process yet, or not
@@ -190,6 +201,22 @@ def simulate(scenario: Scenario) -> SimulationResult:
         info=info,
         **_drive_series(spec, out, info),
     )
+
+
+def _check_grid(reference: object, n_steps: int, step: float) -> None:
+    """Refuse a ``reference`` that is not a JointReference at ``t = k step / 2``,
+    ``k = 0 … 2 n_steps``."""
+    grid = np.arange(2 * n_steps + 1) * (0.5 * step)
+    if not isinstance(reference, JointReference):
+        raise InvalidInputError(
+            f"reference must be a JointReference, got {type(reference).__name__}"
+        )
+    if reference.t.shape != grid.shape or not np.allclose(reference.t, grid, rtol=0, atol=1e-9):
+        span = f" from {reference.t[0]:g} to {reference.t[-1]:g} s" if len(reference) else ""
+        raise InvalidInputError(
+            f"reference must be on the loop's half-step grid: {grid.size} times "
+            f"t = k × {0.5 * step:g} s, got {len(reference)} times{span}"
+        )
 
 
 def _drive_series(spec: LoopSpec, out: Outputs, info: dict[str, Any]) -> dict[str, FloatArray]:
