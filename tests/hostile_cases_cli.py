@@ -23,6 +23,7 @@ MC = ("montecarlo", "--n", "2", "--duration", "2.5", "--no-progress", "--no-figu
 SWEEP = ("sweep", "--duration", "2.5", "--no-progress", "--no-figures", *OUT)
 TUNE = ("tune", "--duration", "2.5", "--no-progress", "--no-figures", *OUT)
 PARETO = ("pareto", "--duration", "2.5", "--no-progress", "--no-figures", *OUT)
+LEARN = ("learn", "thesis-circle-drive-compensated", "--duration", "2.5", "--iterations", "1", *OUT)
 NONFINITE = ("nan", "inf", "1e400")
 
 # (label, argv before the option, option, bad values, argv after it)
@@ -64,6 +65,11 @@ NUMERIC: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]
     ("cycle", ("cycle", *OUT), "--torque-share", ("0", "1.5", "nan"), ()),
     ("cycle", ("cycle", *OUT), "--settle-dwell", ("-1",), ()),
     ("cycle", ("cycle", *OUT), "--cycles", ("0", "-1"), ()),
+    ("learn", LEARN, "--iterations", ("0", "-1", "1.5", "abc"), ()),
+    ("learn", LEARN, "--gain", ("0", "2.5", "-1", *NONFINITE), ()),
+    ("learn", LEARN, "--cutoff", ("0", "-5", "nan", "inf"), ()),
+    ("learn", LEARN, "--lead", ("-1", "2.5"), ()),
+    ("learn", LEARN, "--start", ("-0.1", "nan"), ()),
 ]
 
 
@@ -109,6 +115,9 @@ def _positional() -> list[Case]:
             "compare --controllers empty", ("compare", *OUT, "--controllers", ","), "--controllers"
         ),
         cli("compare --runs missing", ("compare", *OUT, "--runs", "{tmp}/a", "{tmp}/b"), "a"),
+        cli("learn --cutoff above Nyquist", (*LEARN, "--cutoff", "500"), "cutoff", "500"),
+        cli("learn --start after the end", (*LEARN, "--start", "2.5"), "start", "2.5"),
+        cli("learn --signal unknown", (*LEARN, "--signal", "laser"), "--signal", "laser"),
     ]
 
 
