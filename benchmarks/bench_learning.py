@@ -8,7 +8,7 @@
    ``thesis-circle-drive-compensated`` (masses ±20 %, payload 0–0.5 kg, delay 1–2 cycles,
    gear stiffness ±30 %; seed 1, the samples ``deltarobot montecarlo`` draws), each
    learning on itself on the rigid plant; the 95th percentile and the worst XY RMS before
-   and after, and the wall time (``--processes`` worker processes).
+   and after (X and Y combined), and the wall time (``--processes`` worker processes).
 
 Run: ``.venv/bin/python benchmarks/bench_learning.py [--iterations N] [--samples N]
 [--signal measured|link] [--mujoco]``. The numbers of docs/controllers.md came from
@@ -79,8 +79,9 @@ def judge(controllers: list[str], plants: list[str], settings: LearningSettings)
 
 
 def _one(job: tuple[int, LearningSettings]) -> tuple[int, float, float, float]:
-    """Learn on Monte Carlo sample ``index``: its index, the XY RMS [m] (the larger of X
-    and Y) before and after, and the joint RMS [rad] after."""
+    """Learn on Monte Carlo sample ``index``: its index, the XY RMS [m] (of X and Y
+    combined, ``hypot``, as ``deltarobot montecarlo`` reports it) before and after, and the
+    joint RMS [rad] after."""
     index, settings = job
     base = dr.load_scenario("thesis-circle-drive-compensated")
     scenario = sample(base, parse_vary(VARY), 1, index).scenario
@@ -90,8 +91,8 @@ def _one(job: tuple[int, LearningSettings]) -> tuple[int, float, float, float]:
     first, last = res.trials[0], res.trials[-1]
     return (
         index,
-        max(first.x_rms_m, first.y_rms_m),
-        max(last.x_rms_m, last.y_rms_m),
+        math.hypot(first.x_rms_m, first.y_rms_m),
+        math.hypot(last.x_rms_m, last.y_rms_m),
         last.joint_rms_rad,
     )
 
@@ -109,7 +110,7 @@ def montecarlo(n: int, settings: LearningSettings, processes: int) -> None:
         f"seed 1), {settings.iterations} iterations each on the {settings.signal} signal, "
         f"rigid plant: {wall:.0f} s wall on {processes} processes"
     )
-    print(f"{'max(X, Y) RMS [mm]':24s} {'median':>8s} {'p95':>8s} {'worst':>8s}")
+    print(f"{'XY RMS [mm]':24s} {'median':>8s} {'p95':>8s} {'worst':>8s}")
     for label, v in (("before learning", before), ("after learning", after)):
         print(
             f"{label:24s} {1e3 * np.median(v):8.3f} {1e3 * np.percentile(v, 95):8.3f} "

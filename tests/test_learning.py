@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -187,6 +188,8 @@ def test_bad_uses_are_refused_by_name():
         learn(sc, LearningSettings(start_s=3.0))
     with pytest.raises(InvalidInputError, match=r"plant must be one of rigid, lumped, mujoco"):
         learn(sc, plant="stiff")
+    with pytest.raises(InvalidInputError, match=r"scenario must be a Scenario .*, got str"):
+        learn("thesis-circle")  # type: ignore[arg-type]
     with pytest.raises(InvalidInputError, match=r"settings must be a LearningSettings"):
         learn(sc, {"iterations": 2})  # type: ignore[arg-type]
 
@@ -223,3 +226,23 @@ def test_the_command_writes_its_files(tmp_path, capsys):
     assert read_table(out / "correction.csv")["t"].size == 2501
     assert main([*argv, "--out", str(out)]) == 2  # holds a run: refused without --overwrite
     assert "already holds a run" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("signal", ["measured", "link"])
+def test_the_docs_quote_what_learning_gives(signal):
+    """docs/controllers.md's rows of DOB-CSMC learning on the compensated drive (rigid)."""
+    text = (Path(__file__).resolve().parents[1] / "docs" / "controllers.md").read_text()
+    row = re.search(
+        rf"\n\| `dob-csmc` \| compensated \| rigid \| {signal}, 8 \| ([\d.]+) \| ([\d.]+) / "
+        r"([\d.]+) \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|",
+        text,
+    )
+    assert row, f"docs/controllers.md: no row of dob-csmc learning on the {signal} signal"
+    last = learn(COMPENSATED, LearningSettings(signal=signal)).trials[-1]
+    joint, x, y, chattering, converged, current = map(float, row.groups())
+    assert joint == pytest.approx(1e3 * last.joint_rms_rad, rel=0.05)
+    assert x == pytest.approx(1e3 * last.x_rms_m, rel=0.1, abs=0.001)
+    assert y == pytest.approx(1e3 * last.y_rms_m, rel=0.1, abs=0.001)
+    assert chattering == pytest.approx(last.chattering_Nm_per_s, rel=0.1)
+    assert converged == pytest.approx(last.convergence_time_s, rel=0.1)
+    assert current == pytest.approx(last.rms_current_A, rel=0.05)

@@ -166,7 +166,7 @@ def run_corrected(
 
 
 def _trial(
-    index: int, scenario: Scenario, result: SimulationResult, measured: FloatArray, t: FloatArray,
+    index: int, result: SimulationResult, measured: FloatArray, t: FloatArray,
     correction: FloatArray,
 ) -> Trial:  # fmt: skip
     """The :class:`Trial` of one run; ``measured`` (M + 1, 3) the reading's error at ``t``."""
@@ -203,10 +203,15 @@ def learn(
     Raises
     ------
     InvalidInputError
-        Bad settings or plant, or a cut-off at or above the control rate's Nyquist.
+        Not a scenario, bad settings or plant, a cut-off at or above the control rate's
+        Nyquist, or ``start_s`` at or after the end of the run.
     SimulationDivergedError
         A trial blew up (the message gives the time and the state).
     """
+    if not isinstance(scenario, Scenario):
+        raise InvalidInputError(
+            f"scenario must be a Scenario (dr.load_scenario(...)), got {type(scenario).__name__}"
+        )
     settings = LearningSettings() if settings is None else settings
     if not isinstance(settings, LearningSettings):
         raise InvalidInputError(
@@ -231,7 +236,7 @@ def learn(
                 warnings.simplefilter("ignore", ResultWarning)
             result = run_corrected(scenario, t, correction, trial=j)
         measured = trial_error(scenario, result, desired, "measured", j)
-        trials.append(_trial(j, scenario, result, measured, t, correction))
+        trials.append(_trial(j, result, measured, t, correction))
         if progress is not None:
             progress(trials[-1])
         if last:
