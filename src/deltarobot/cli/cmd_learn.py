@@ -71,12 +71,13 @@ def _learn(args: argparse.Namespace) -> int:
             print(f"  note: {note}")
         try:
             save_run(result.final, sc, out)
-            write_table(out / LEARNING_TABLE, result.columns())
+            columns = result.columns()
+            write_table(out / LEARNING_TABLE, columns)
             write_table(
                 out / CORRECTION_TABLE,
                 {"t": result.t, **{f"delta{j + 1}": result.correction[:, j] for j in range(3)}},
             )
-            save_learning_figure(result, out / LEARNING_FIGURE)
+            save_learning_figure(columns, out / LEARNING_FIGURE, result.title())
         except OSError as exc:
             raise outputs.write_failed(exc, out) from None
     print(f"results in {out}/")

@@ -124,7 +124,15 @@ class LearningResult:
         """The RMS errors against the trial (log scale) as a matplotlib Figure."""
         from ..report.learning_figures import learning_figure
 
-        return learning_figure(self)
+        return learning_figure(self.columns(), self.title())
+
+    def title(self) -> str:
+        """What was learnt, how: the figure's title."""
+        s = self.settings
+        return (
+            f"{self.scenario.name}, {self.scenario.controller_name}: learning on the "
+            f"{s.signal} signal, L = {s.gain:g}, Q at {s.cutoff_hz:g} Hz, lead {s.lead}"
+        )
 
 
 def with_plant(scenario: Scenario, plant: PlantKind | str | None) -> Scenario:
