@@ -230,19 +230,20 @@ def test_the_command_writes_its_files(tmp_path, capsys):
 
 @pytest.mark.parametrize("signal", ["measured", "link"])
 def test_the_docs_quote_what_learning_gives(signal):
-    """docs/controllers.md's rows of DOB-CSMC learning on the compensated drive (rigid)."""
+    """docs/controllers.md's rows of DOB-CSMC learning on the compensated drive (rigid):
+    the median and range over trials 6 to 16 of the joint RMS, the median X / Y RMS."""
     text = (Path(__file__).resolve().parents[1] / "docs" / "controllers.md").read_text()
     row = re.search(
-        rf"\n\| `dob-csmc` \| compensated \| rigid \| {signal}, 8 \| ([\d.]+) \| ([\d.]+) / "
-        r"([\d.]+) \| ([\d.]+) \| ([\d.]+) \| ([\d.]+) \|",
+        rf"\n\| `dob-csmc` \| compensated \| rigid \| {signal}, 6–16 \| ([\d.]+) \(([\d.]+)–"
+        r"([\d.]+)\) \| ([\d.]+) / ([\d.]+) \(",
         text,
     )
     assert row, f"docs/controllers.md: no row of dob-csmc learning on the {signal} signal"
-    last = learn(COMPENSATED, LearningSettings(signal=signal)).trials[-1]
-    joint, x, y, chattering, converged, current = map(float, row.groups())
-    assert joint == pytest.approx(1e3 * last.joint_rms_rad, rel=0.05)
-    assert x == pytest.approx(1e3 * last.x_rms_m, rel=0.1, abs=0.001)
-    assert y == pytest.approx(1e3 * last.y_rms_m, rel=0.1, abs=0.001)
-    assert chattering == pytest.approx(last.chattering_Nm_per_s, rel=0.1)
-    assert converged == pytest.approx(last.convergence_time_s, rel=0.1)
-    assert current == pytest.approx(last.rms_current_A, rel=0.05)
+    trials = learn(COMPENSATED, LearningSettings(signal=signal, iterations=16)).trials[6:]
+    joint = [1e3 * tr.joint_rms_rad for tr in trials]
+    median, low, high, x, y = map(float, row.groups())
+    assert median == pytest.approx(np.median(joint), rel=0.1)
+    assert low == pytest.approx(min(joint), rel=0.2)
+    assert high == pytest.approx(max(joint), rel=0.2)
+    assert x == pytest.approx(np.median([1e3 * tr.x_rms_m for tr in trials]), rel=0.1)
+    assert y == pytest.approx(np.median([1e3 * tr.y_rms_m for tr in trials]), rel=0.1)

@@ -71,6 +71,12 @@ def _check_steady(t: FloatArray, t_steady: float) -> None:
         )
 
 
+def rms(x: FloatArray, axis: int = 0) -> FloatArray:
+    """Root mean square along ``axis`` (for series of one's own; a run's metrics come
+    from :func:`compute`)."""
+    return np.sqrt(np.mean(np.square(x), axis=axis))
+
+
 def from_vector(vector: FloatArray, t_steady: float, tol: float) -> Metrics:
     """The :class:`Metrics` of a metric vector (layout ``_metric_kernels.METRICS``)."""
     fields: dict[str, Any] = {
