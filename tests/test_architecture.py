@@ -132,3 +132,15 @@ def test_no_module_takes_a_notebooks_matplotlib_backend():
         "assert 'matplotlib.pyplot' not in sys.modules\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True, timeout=300)
+
+
+def test_the_cli_parser_does_not_import_the_heavy_libraries():
+    """Every command pays what building the parser imports: scipy.signal alone costs about
+    a second (it came in with `learn` once)."""
+    code = (
+        "import sys, deltarobot.cli as cli; cli.build_parser(); "
+        "print(sorted(m for m in ('scipy.signal', 'plotly', 'mujoco', 'ray', 'toppra') "
+        "if m in sys.modules))"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == "[]"

@@ -19,8 +19,6 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.interpolate import make_interp_spline
-from scipy.signal import butter, sosfiltfilt
 
 from ..references import JointReference
 
@@ -35,6 +33,9 @@ SPLINE_DEGREE = 5
 def q_filter(x: FloatArray, cutoff_hz: float, period: float) -> FloatArray:
     """``x`` (M + 1, 3), sampled every ``period`` [s], low-passed at ``cutoff_hz`` [Hz]
     forwards and backwards (zero phase)."""
+    # imported here: scipy.signal takes about 1 s to import, which every command would pay
+    from scipy.signal import butter, sosfiltfilt
+
     sos = butter(Q_ORDER, cutoff_hz, fs=1.0 / period, output="sos")
     return np.asarray(sosfiltfilt(sos, x, axis=0))
 
@@ -65,6 +66,8 @@ def corrected_reference(
     """``nominal`` (on any grid inside ``t``'s span) plus the spline through ``correction``
     (M + 1, 3) [rad] at ``t`` (M + 1,) [s] and its first two derivatives; the platform's
     path (``p``, ``v``, ``a``) stays the nominal one, the desired path."""
+    from scipy.interpolate import make_interp_spline
+
     spline = make_interp_spline(t, correction, k=SPLINE_DEGREE, axis=0)
     tt = nominal.t
     return JointReference(
