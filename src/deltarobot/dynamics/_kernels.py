@@ -87,16 +87,13 @@ def terms_from_kinematics(params, rf, dtheta, u, w, jac, jdot, m_out, c_out, g_o
     k_bb = params[P_K_BB]
     for i in range(3):
         for k in range(3):
+            mm = 0.0
             cc = 0.0
             for m in range(3):
-                cc += jac[m, i] * jdot[m, k]
-            c_out[i, k] = k_bb * cc
-        for k in range(i, 3):  # J^T J is symmetric: the same products, the same sums
-            mm = 0.0
-            for m in range(3):
                 mm += jac[m, i] * jac[m, k]
+                cc += jac[m, i] * jdot[m, k]
             m_out[i, k] = k_bb * mm
-            m_out[k, i] = m_out[i, k]
+            c_out[i, k] = k_bb * cc
         m_out[i, i] += params[P_I_JOINT] + k_aa * rf * rf
         c_out[i, i] += params[P_DAMPING]
     if k_ab != 0.0:

@@ -39,16 +39,12 @@ SING_TOL = DIRECT_SINGULARITY_TOL
 
 @njit_kernel
 def disturbance(dist, t, out):
-    """Sum of sinusoids per joint: ``dist[j, k] = (amplitude [N m], ω [rad/s], phase [rad])``.
-    A sinusoid whose frequency and phase equal the previous joint's is evaluated once."""
+    """Sum of sinusoids per joint: ``dist[j, k] = (amplitude [N m], ω [rad/s], phase [rad])``."""
     for j in range(3):
-        out[j] = 0.0
-    for k in range(dist.shape[1]):
-        wave = 0.0
-        for j in range(3):
-            if j == 0 or dist[j, k, 1] != dist[j - 1, k, 1] or dist[j, k, 2] != dist[j - 1, k, 2]:
-                wave = math.sin(dist[j, k, 1] * t + dist[j, k, 2])
-            out[j] += dist[j, k, 0] * wave
+        acc = 0.0
+        for k in range(dist.shape[1]):
+            acc += dist[j, k, 0] * math.sin(dist[j, k, 1] * t + dist[j, k, 2])
+        out[j] = acc
 
 
 @njit_kernel
