@@ -25,6 +25,8 @@ import tempfile
 import time
 from pathlib import Path
 
+import deltarobot as dr
+
 ROOT = Path(__file__).resolve().parents[1]
 RATE = re.compile(r"\((\d+) simulated robot-seconds per wall-second")
 
@@ -59,7 +61,6 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenario", default="thesis-circle")
     ap.add_argument("--n", type=int, default=1000, help="runs of the timed study")
-    ap.add_argument("--duration", type=float, default=10.0, help="the scenario's duration [s]")
     ap.add_argument("--baseline", default="09bc462", help="commit of the engine to compare")
     ap.add_argument("--repeat", type=int, default=2)
     args = ap.parse_args()
@@ -71,17 +72,18 @@ def main() -> None:
             "this checkout": ROOT / "src",
             f"baseline {args.baseline}": export_src(args.baseline, work / "base"),
         }
-        for label, src in engines.items():  # warm each engine's numba cache
-            study(src, args.scenario, 4, work / f"warm-{len(label)}")
+        for e, src in enumerate(engines.values()):  # warm each engine's numba cache
+            study(src, args.scenario, 4, work / f"warm-{e}")
         best = dict.fromkeys(engines, (float("inf"), "?"))
         for r in range(args.repeat):
             for e, (label, src) in enumerate(engines.items()):
                 wall, printed = study(src, args.scenario, args.n, work / f"run-{r}-{e}")
                 if wall < best[label][0]:
                     best[label] = (wall, printed)
-        robot_s = args.n * args.duration
+        duration = dr.load_scenario(args.scenario).duration
+        robot_s = args.n * duration
         print(
-            f"montecarlo {args.scenario} --n {args.n} (x {args.duration:g} s), end to end "
+            f"montecarlo {args.scenario} --n {args.n} (x {duration:g} s), end to end "
             f"through the CLI, best of {args.repeat}; load average {os.getloadavg()[0]:.2f}"
         )
         for label, (wall, printed) in best.items():

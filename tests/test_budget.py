@@ -46,7 +46,7 @@ def test_a_batch_holds_one_run_per_thread(monkeypatch):
     assert len(run_jobs([Job(i, sc) for i in range(4 * threads)])) == 4 * threads
     monkeypatch.setenv(budget.BUDGET_VARIABLE, str(budget.run_bytes(2500, 9) * threads - 1))
     with pytest.raises(ResourceError, match=rf"{threads} runs of 2500 steps at once"):
-        run_jobs([Job(i, sc) for i in range(8)])
+        run_jobs([Job(i, sc) for i in range(4 * threads)])
 
 
 def test_simulate_takes_a_scenario():

@@ -76,3 +76,38 @@ def test_cli_run_metrics_agree_with_timeseries(tmp_path):
     )
     for name in ("report.md", "scenario.toml", "robot.json", "joint_tracking.png", "paths.png"):
         assert (out / name).stat().st_size > 0
+
+
+def _both(t, q, tau, t_steady=2.0, tol=5e-3):
+    z = np.zeros_like(q)
+    got = metrics.compute(t, q, z, z, tau, z, z, t_steady, tol).to_dict()
+    want = metrics_numpy.compute(t, q, z, z, tau, z, z, t_steady, tol)
+    return got, want
+
+
+def test_compiled_pass_at_the_edges_of_the_definitions():
+    """The cases random series do not reach: an error exactly at the tolerance (outside),
+    a steady start just past a sample (inside by the 1e-12 slack), a run converged from
+    its first sample at t[0] != 0, a steady window of two samples, NaN in q and in tau."""
+    t = np.linspace(1.0, 3.0, 21)  # t[0] = 1 s
+    q = np.zeros((21, 3))
+    q[14, 1] = 5e-3  # exactly tol at t = 2.4 s: still outside, converged from t = 2.5 s
+    got, want = _both(t, q, np.ones((21, 3)))
+    assert got["convergence_time_s"] == want["convergence_time_s"] == pytest.approx(2.5)
+    got, want = _both(t, np.zeros((21, 3)), np.ones((21, 3)))
+    assert got["convergence_time_s"] == want["convergence_time_s"] == 1.0  # t[0], not 0
+    spike = np.zeros((21, 3))
+    spike[10] = 7.0  # only at t[10] = 2 s
+    got, want = _both(t, q, spike, t_steady=t[10] + 5e-13)  # within the slack: it counts
+    assert got["peak_steady_torque_Nm"] == want["peak_steady_torque_Nm"] == [7.0] * 3
+    got, _ = _both(t, q, spike, t_steady=t[10] + 1e-9)  # past it: it does not
+    assert got["peak_steady_torque_Nm"] == [0.0] * 3
+    tau = np.arange(63.0).reshape(21, 3)
+    got, want = _both(t, q, tau, t_steady=2.9)  # two samples: t = 2.9, 3.0
+    assert got["chattering_Nm_per_s"] == want["chattering_Nm_per_s"] == pytest.approx(30.0)
+    for name in ("q", "tau"):
+        bad = {"q": q.copy(), "tau": tau.copy()}
+        bad[name][17, 2] = np.nan
+        got, want = _both(t, bad["q"], bad["tau"])
+        key = "max_joint_error_rad" if name == "q" else "peak_torque_Nm"
+        assert np.isnan(got[key][2]) and np.isnan(want[key][2])

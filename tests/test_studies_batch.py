@@ -99,5 +99,7 @@ def test_runs_of_one_batch_must_share_the_shared_settings():
         run_jobs([Job(0, base), Job(1, dataclasses.replace(base, dt=5e-4))])
     with pytest.raises(StudyError, match=r"differs in kind"):
         run_jobs([Job(0, base), Job(1, base.with_controller("csmc"))])
-    with pytest.raises(StudyError, match=r"shorter than the metrics' steady-state window"):
-        run_jobs([Job(0, dataclasses.replace(base, duration=1.0))])
+    for short in (1.0, 2.0):  # 2.0 s: one sample at t >= 2 s, as simulate() refuses it
+        with pytest.raises(StudyError, match=r"fewer than two samples in the metrics' steady"):
+            run_jobs([Job(0, dataclasses.replace(base, duration=short))])
+    assert run_jobs([Job(0, dataclasses.replace(base, duration=2.001))])[0].ok

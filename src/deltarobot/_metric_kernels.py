@@ -4,7 +4,7 @@
 engine calls inside its parallel loop right after each run, so that a study keeps no
 time series; the definitions are in :mod:`deltarobot.metrics` (and docs/metrics.md).
 Sums run in sample order, so results differ from NumPy's pairwise sums by rounding
-(relative 1e-15 over 10,000 samples).
+(relative 1e-14 over 10,000 samples).
 """
 
 from __future__ import annotations

@@ -108,7 +108,7 @@ def terms_from_kinematics(params, rf, dtheta, u, w, jac, jdot, m_out, c_out, g_o
                 jw = jac[0, k] * w[i, 0] + jac[1, k] * w[i, 1] + jac[2, k] * w[i, 2]
                 c_out[k, i] += k_ab * jw * dtheta[i]
     g = params[P_G]
-    for i in range(3):  # the elbow's height falls as rf cos θ_i rises: u[i, 2] = -rf cos θ_i
+    for i in range(3):  # elbow height z_i = -rf sin θ_i: ∂z_i/∂θ_i = u[i, 2] = -rf cos θ_i
         g_out[i] = params[P_MG_ELBOW] * g * u[i, 2] + params[P_MG_PLATFORM] * g * jac[2, i]
 
 

@@ -255,8 +255,9 @@ class MujocoPlant:
         if self.diverged():
             raise SimulationDivergedError(
                 f"MuJoCo found an unstable simulation of {self.robot.name!r} (non-finite or "
-                f"huge accelerations or velocities) with tau = {np.asarray(tau).tolist()} N m "
-                "and reset its state; reduce the timestep or the torques, then call reset()"
+                "huge positions, accelerations or velocities) with tau = "
+                f"{np.asarray(tau).tolist()} N m and reset its state; reduce the timestep or the "
+                "torques, then call reset()"
             )
         return self._qpos[self._qadr], self._qvel[self._dadr]
 

@@ -36,7 +36,7 @@ from .errors import StudyError
 
 FloatArray = NDArray[np.float64]
 
-#: runs per call of ``run_batch`` unless told otherwise (memory ~ 2 MB per run at 10 s)
+#: runs per call of ``run_batch`` unless told otherwise (the chunk a study appends at once)
 DEFAULT_CHUNK = 32
 
 #: the steady window's start [s] and the convergence tolerance [rad] of a study's metrics
@@ -110,10 +110,11 @@ def check_batchable(scenario: Scenario) -> None:
             "studies need a built-in controller (the compiled path); "
             f"{type(scenario.controller).__name__} is a Python controller"
         )
-    if scenario.duration < _metrics.T_STEADY:
+    if scenario.duration < _metrics.T_STEADY + scenario.dt * (1.0 - 1e-9):
         raise StudyError(
-            f"duration {scenario.duration:g} s is shorter than the metrics' steady-state "
-            f"window (t >= {_metrics.T_STEADY:g} s); use at least {_metrics.T_STEADY + 0.5:g} s"
+            f"duration {scenario.duration:g} s leaves fewer than two samples in the metrics' "
+            f"steady-state window (t >= {_metrics.T_STEADY:g} s); use at least "
+            f"{_metrics.T_STEADY + 0.5:g} s"
         )
 
 
@@ -186,18 +187,17 @@ def run_jobs(jobs: Sequence[Job]) -> list[Outcome]:
     if not jobs:
         return []
     first = jobs[0].scenario
-    spec = batch_spec(jobs)
-    ref = half_step_reference(first)
     threads = min(len(jobs), numba.get_num_threads())
-    check_memory(
+    check_memory(  # before the reference: it alone is most of one run's bytes
         threads
         * run_bytes(first.timing.n_steps, int(first.controller.n_states), not first.drive.ideal),
         f"{threads} runs of {first.timing.n_steps} steps at once (one per thread)",
         "run shorter runs or on fewer threads (NUMBA_NUM_THREADS)",
     )
-    grid = MetricGrid(
-        ref.t[::2].copy(), ref.p[::2].copy(), _metrics.T_STEADY, _metrics.CONVERGENCE_TOL
-    )
+    spec = batch_spec(jobs)
+    ref = half_step_reference(first)
+    grid = MetricGrid(ref.t[::2].copy(), ref.p[::2].copy(), *_METRIC_WINDOW)
+    _metrics.check_steady(grid.t, grid.t_steady)  # the runs share t: refused once, as simulate
     sums = new_summaries(len(jobs), spec.nz)
     drive = has_drive(spec)
     kernel = C.run_batch_drive if drive else C.run_batch
