@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import re
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -14,8 +15,9 @@ from scipy.signal import butter, sosfreqz
 
 import deltarobot as dr
 from deltarobot.cli import main
-from deltarobot.errors import InvalidInputError
+from deltarobot.errors import InvalidInputError, ResultWarning
 from deltarobot.learning import LearningSettings, learn, measured_angles
+from deltarobot.learning.learn import LEAD_PER_DELAY_CYCLE
 from deltarobot.learning.signals import sample_times
 from deltarobot.learning.update import Q_ORDER, corrected_reference, q_filter, shifted
 from deltarobot.run_folder import read_table
@@ -112,6 +114,37 @@ def test_the_q_filter_is_zero_phase_with_the_squared_butterworth_gain():
     assert gain < 0.01  # 40 Hz: an octave above, 1/(1 + 2^8)
 
 
+def test_the_lead_follows_the_known_delay():
+    settings = LearningSettings()
+    sensor = COMPENSATED.sensor
+    for cycles, lead in ((0, 5), (1, 5), (2, 10), (3, 15)):
+        sc = dataclasses.replace(
+            COMPENSATED, sensor=dataclasses.replace(sensor, delay=cycles * 1e-3)
+        )
+        assert settings.lead_for(sc) == lead == LEAD_PER_DELAY_CYCLE * max(cycles, 1)
+        assert LearningSettings(lead=3).lead_for(sc) == 3
+
+
+def test_the_safeguard_keeps_the_error_from_growing():
+    """A gain of 2 with no lead makes the learning grow the error; the safeguard goes back
+    to the last kept correction and halves the gain, so no kept trial is worse."""
+    sc = short(COMPENSATED, duration=2.5)
+    wild = LearningSettings(iterations=4, gain=2.0, lead=0, cutoff_hz=60.0, signal="link")
+    with warnings.catch_warnings():  # it ends at the torque limit
+        warnings.simplefilter("ignore", ResultWarning)
+        free = learn(sc, dataclasses.replace(wild, safeguard=False))
+    guarded = learn(sc, wild)
+    joint = [tr.joint_rms_rad for tr in free.trials]
+    assert all(b > a for a, b in itertools.pairwise(joint))  # it grows without the safeguard
+    assert all(tr.kept for tr in free.trials)
+    assert [tr.kept for tr in guarded.trials].count(False) >= 1
+    kept = [tr for tr in guarded.trials if tr.kept]
+    assert all(b.joint_rms_rad <= a.joint_rms_rad for a, b in itertools.pairwise(kept))
+    np.testing.assert_array_equal(guarded.run().q, guarded.final.q)  # the kept correction's
+    assert max(guarded.final.metrics.rms_joint_error_rad) == kept[-1].joint_rms_rad
+    assert kept[-1].joint_rms_rad < joint[0] / 4
+
+
 def test_the_lead_reads_the_error_later():
     e = np.arange(12.0).reshape(4, 3)
     np.testing.assert_array_equal(shifted(e, 0), e)
@@ -173,6 +206,8 @@ def test_the_reading_is_what_the_controller_was_given(cycles):
         ({"lead": -1}, r"lead must be an integer >= 0"),
         ({"signal": "laser"}, r"signal must be one of measured, link, got 'laser'"),
         ({"start_s": -0.1}, r"start_s must be a finite number >= 0 s"),
+        ({"lead": 2.0}, r"lead must be an integer"),
+        ({"safeguard": 1}, r"safeguard must be True or False, got 1"),
     ],
 )
 def test_bad_settings_are_refused_by_name(changes, named):

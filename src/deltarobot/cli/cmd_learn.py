@@ -10,6 +10,7 @@ from typing import Any
 from .. import control
 from ..errors import ResultWarning
 from ..learning import SIGNALS, LearningSettings, Trial, learn
+from ..learning.learn import LEAD_PER_DELAY_CYCLE
 from ._args import add_command, float_within, int_at_least, nonnegative_float, positive_float
 from ._scenario import add_scenario_options, default_out, scenario_from_args
 
@@ -36,9 +37,9 @@ def _learn(args: argparse.Namespace) -> int:
     Run the scenario --iterations + 1 times; after each run the joint reference is
     corrected by the low-passed, lead-shifted error (docs/controllers.md, "Iterative
     learning"). Writes learning.csv (one row per trial), correction.csv (the learnt
-    correction at the control samples), learning.png and, of the last run, what
-    `deltarobot run` writes, into --out. A folder that holds a run already is refused
-    unless --overwrite.
+    correction at the control samples), learning.png and, of the run with the learnt
+    correction, what `deltarobot run` writes, into --out. A folder that holds a run
+    already is refused unless --overwrite.
     """
     from ..report import outputs
     from ..report.learning_figures import save_learning_figure
@@ -48,14 +49,14 @@ def _learn(args: argparse.Namespace) -> int:
     sc = scenario_from_args(args, controller=args.controller)
     settings = LearningSettings(
         iterations=args.iterations, gain=args.gain, cutoff_hz=args.cutoff, lead=args.lead,
-        signal=args.signal, start_s=args.start,
+        signal=args.signal, start_s=args.start, safeguard=args.safeguard,
     )  # fmt: skip
     out = Path(args.out) if args.out else default_out(sc.name, f"{sc.controller_name}-learn")
     created = outputs.prepare_folder(out, overwrite=args.overwrite)  # before simulating
     print(
         f"deltarobot learn: {sc.name}, controller {sc.controller_name}, plant {sc.plant.value}, "
         f"{settings.iterations} iterations on the {settings.signal} signal (L = {settings.gain:g},"
-        f" Q at {settings.cutoff_hz:g} Hz, lead {settings.lead})"
+        f" Q at {settings.cutoff_hz:g} Hz, lead {settings.lead_for(sc)})"
     )
     with outputs.sigterm_as_exit():
         try:
@@ -119,7 +120,15 @@ def register(sub: Any) -> None:
         type=int_at_least(0),
         default=defaults.lead,
         metavar="K",
-        help=f"lead of the error [control samples] (default {defaults.lead})",
+        help=f"lead of the error [control samples] (default {LEAD_PER_DELAY_CYCLE} per "
+        "cycle of the scenario's measurement delay, at least one cycle)",
+    )
+    p.add_argument(
+        "--no-safeguard",
+        dest="safeguard",
+        action="store_false",
+        help="learn from every trial (default: a trial whose error grew is not learnt from: "
+        "the correction goes back to the one before and the gain is halved)",
     )
     p.add_argument(
         "--signal",

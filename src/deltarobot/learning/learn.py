@@ -34,13 +34,20 @@ if TYPE_CHECKING:
 FloatArray = NDArray[np.float64]
 
 
+#: the lead per cycle of the loop's measurement delay [control samples] (at least one cycle)
+LEAD_PER_DELAY_CYCLE = 5
+
+
 @dataclass(frozen=True)
 class LearningSettings:
     """How to learn: ``iterations`` updates (integer ≥ 1), learning ``gain`` L in (0, 2],
     the Q-filter's ``cutoff_hz`` [Hz] (> 0, below the control rate's Nyquist), the
-    ``lead`` λ [control samples] (integer ≥ 0), the error ``signal`` (``SIGNALS``) and
-    ``start_s`` [s] (≥ 0): the error before it is not learnt (the start from rest onto a
-    moving path, where the torque limit holds the error and learning would wind up).
+    ``lead`` λ [control samples] (integer ≥ 0; None: :data:`LEAD_PER_DELAY_CYCLE` per
+    cycle of the scenario's measurement delay, at least one cycle), the error ``signal``
+    (``SIGNALS``), ``start_s`` [s] (≥ 0): the error before it is not learnt (the start
+    from rest onto a moving path, where the torque limit holds the error and learning
+    would wind up), and ``safeguard``: a trial whose error grew is not learnt from (the
+    correction goes back to the one before it and the gain is halved).
 
     Raises
     ------
@@ -50,20 +57,30 @@ class LearningSettings:
 
     iterations: int = 8
     gain: float = 0.5
-    cutoff_hz: float = 20.0
-    lead: int = 5
+    cutoff_hz: float = 12.0
+    lead: int | None = None
     signal: str = "measured"
     start_s: float = 0.1
+    safeguard: bool = True
 
     def __post_init__(self) -> None:
         err = InvalidInputError
         _validate.integer(self.iterations, "iterations", low=1, error=err)
         _validate.real(self.gain, "gain", low=0.0, high=2.0, low_open=True, error=err)
         _validate.positive(self.cutoff_hz, "cutoff_hz", unit="Hz", error=err)
-        _validate.integer(self.lead, "lead", low=0, error=err)
+        if self.lead is not None:
+            _validate.integer(self.lead, "lead", low=0, error=err)
         _validate.nonnegative(self.start_s, "start_s", unit="s", error=err)
         if self.signal not in SIGNALS:
             raise err(f"signal must be one of {', '.join(SIGNALS)}, got {self.signal!r}")
+        if not isinstance(self.safeguard, bool):
+            raise err(f"safeguard must be True or False, got {self.safeguard!r}")
+
+    def lead_for(self, scenario: Scenario) -> int:
+        """The lead [control samples] used on ``scenario``: ``lead``, or from its delay."""
+        if self.lead is not None:
+            return self.lead
+        return LEAD_PER_DELAY_CYCLE * max(scenario.timing.delay_cycles, 1)
 
     def check_rate(self, period: float) -> None:
         """Refuse a cut-off at or above the Nyquist of control samples ``period`` [s] apart."""
@@ -80,7 +97,8 @@ class Trial:
     """One trial's figures (worst joint or axis, over t ≥ 2 s where it says RMS): joint RMS
     of the link [rad] and of the controller's reading [rad] against the desired path, X and
     Y RMS [m], chattering [N m/s], peak torque [N m], convergence time [s], RMS current [A]
-    (None in torque mode), and the RMS of the correction it ran with [rad]."""
+    (None in torque mode), the RMS of the correction it ran with [rad], and whether it was
+    ``kept`` (learnt from; False: the safeguard found its error grown and went back)."""
 
     index: int
     joint_rms_rad: float
@@ -92,13 +110,14 @@ class Trial:
     convergence_time_s: float
     rms_current_A: float | None
     correction_rms_rad: float
+    kept: bool
 
 
 @dataclass(frozen=True, eq=False)
 class LearningResult:
     """What :func:`learn` learnt: ``t`` (M + 1,) [s] the control samples, ``correction``
-    (M + 1, 3) [rad] the last correction Δ, ``trials`` (iterations + 1) from the plain run
-    (0) to the run with Δ, ``final`` that last run (errors against the desired path)."""
+    (M + 1, 3) [rad] the correction Δ of the last kept trial, ``trials`` (iterations + 1)
+    from the plain run (0) on, ``final`` the run with Δ (errors against the desired path)."""
 
     scenario: Scenario
     settings: LearningSettings
@@ -131,7 +150,8 @@ class LearningResult:
         s = self.settings
         return (
             f"{self.scenario.name}, {self.scenario.controller_name}: learning on the "
-            f"{s.signal} signal, L = {s.gain:g}, Q at {s.cutoff_hz:g} Hz, lead {s.lead}"
+            f"{s.signal} signal, L = {s.gain:g}, Q at {s.cutoff_hz:g} Hz, lead "
+            f"{s.lead_for(self.scenario)}"
         )
 
 
@@ -175,7 +195,7 @@ def run_corrected(
 
 def _trial(
     index: int, result: SimulationResult, measured: FloatArray, t: FloatArray,
-    correction: FloatArray,
+    correction: FloatArray, kept: bool,
 ) -> Trial:  # fmt: skip
     """The :class:`Trial` of one run; ``measured`` (M + 1, 3) the reading's error at ``t``."""
     m = result.metrics
@@ -194,6 +214,7 @@ def _trial(
         convergence_time_s=m.convergence_time_s,
         rms_current_A=current,
         correction_rms_rad=float(np.max(rms(correction))),
+        kept=kept,
     )
 
 
@@ -206,7 +227,10 @@ def learn(
 ) -> LearningResult:
     """Learn a correction of ``scenario``'s joint reference over ``settings.iterations``
     updates (``iterations + 1`` runs) on ``plant`` (default: the scenario's);
-    ``progress(trial)`` is called after each run.
+    ``progress(trial)`` is called after each run. With ``settings.safeguard`` a trial
+    whose learnt error (RMS over joints and samples from ``start_s`` on) exceeds the last
+    kept trial's is not learnt from: the next update starts again from the kept trial's
+    correction and error with half the gain.
 
     Raises
     ------
@@ -235,7 +259,10 @@ def learn(
         )
     t = sample_times(scenario)
     desired = half_step_reference(scenario).q[:: 2 * scenario.timing.ratio]
+    learnt = t[:, None] >= settings.start_s
+    gain, lead = settings.gain, settings.lead_for(scenario)
     correction = np.zeros((t.size, 3))
+    kept: tuple[float, FloatArray, FloatArray, SimulationResult] | None = None
     trials = []
     for j in range(settings.iterations + 1):
         last = j == settings.iterations
@@ -244,19 +271,28 @@ def learn(
                 warnings.simplefilter("ignore", ResultWarning)
             result = run_corrected(scenario, t, correction, trial=j)
         measured = trial_error(scenario, result, desired, "measured", j)
-        trials.append(_trial(j, result, measured, t, correction))
+        error = np.where(
+            learnt,
+            measured
+            if settings.signal == "measured"
+            else trial_error(scenario, result, desired, "link", j),
+            0.0,
+        )
+        size = float(np.sqrt(np.mean(error**2)))
+        grew = settings.safeguard and kept is not None and size > kept[0]
+        if grew:
+            gain *= 0.5
+        else:
+            kept = (size, correction, error, result)
+        trials.append(_trial(j, result, measured, t, correction, not grew))
         if progress is not None:
             progress(trials[-1])
         if last:
             break
-        error = (
-            measured
-            if settings.signal == "measured"
-            else trial_error(scenario, result, desired, "link", j)
-        )
+        assert kept is not None  # trial 0 is always kept
         correction = next_correction(
-            correction, np.where(t[:, None] >= settings.start_s, error, 0.0),
-            gain=settings.gain, lead=settings.lead,
-            cutoff_hz=settings.cutoff_hz, period=period,
-        )  # fmt: skip
+            kept[1], kept[2], gain=gain, lead=lead, cutoff_hz=settings.cutoff_hz, period=period
+        )
+    assert kept is not None
+    _, correction, _, result = kept
     return LearningResult(scenario, settings, t, correction, tuple(trials), result)
