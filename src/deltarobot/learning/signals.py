@@ -42,7 +42,9 @@ def _quantised(angle: FloatArray, quantum: float) -> FloatArray:
 
 
 def measured_angles(scenario: Scenario, result: SimulationResult, trial: int = 0) -> FloatArray:
-    """The controller's reading at each control sample, (M + 1, 3) [rad] (module docstring)."""
+    """The controller's reading at each control sample, (M + 1, 3) [rad] (module docstring);
+    sensor noise, when on, is drawn here (seeded by the sensor's seed and ``trial``), of the
+    loop's size but not the loop's draws."""
     ratio = scenario.timing.ratio
     drive = scenario.drive
     if drive.ideal:
