@@ -47,6 +47,13 @@ def _common(p: argparse.ArgumentParser, *, vary: bool = True, resume: bool = Tru
         metavar="ADDR",
         help="Ray cluster to join (default $RAY_ADDRESS, else a local Ray started for the study)",
     )
+    p.add_argument(
+        "--keep-series",
+        action="store_true",
+        help="keep every finished run's time series in DIR/series/run_<index>.npz (about 2 MB "
+        "per 10 s run; deltarobot.studies.load_series reads one); by default a study keeps "
+        "none, only each run's metrics",
+    )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
 
@@ -67,8 +74,10 @@ def _out(args: argparse.Namespace, sc: Scenario, tag: str) -> Path:
 
 def _run_with_backend(args: argparse.Namespace, folder: Path, fn: Any, **kwargs: Any) -> Any:
     from ..studies.backends import get_backend
+    from ..studies.series import FOLDER
 
-    backend = get_backend(args.backend, address=args.ray_address)
+    series = folder / FOLDER if args.keep_series else None
+    backend = get_backend(args.backend, address=args.ray_address, series_dir=series)
     # what a --resume repaired in the results file: one line on stderr, as it happens
     log = logging.getLogger("deltarobot.studies")
     handler = logging.StreamHandler(sys.stderr)

@@ -46,7 +46,7 @@ from ._stages import (
     plant_acceleration,
     seed_noise,
 )
-from .records import DIVERGED, LoopSpec, has_drive, new_outputs, new_scratch
+from .records import DIVERGED, LoopSpec, Outputs, has_drive, new_outputs, new_scratch
 
 
 @njit
@@ -171,24 +171,37 @@ def summarise(spec, out, grid, sums, b, status, last_step):
         )  # fmt: skip
 
 
+@njit
+def outputs_of(series, b, spec, drive):
+    """Run ``b``'s outputs: its rows of ``series`` when the batch keeps its series (a run
+    axis as long as the batch), else a zeroed buffer of its own."""
+    if series.x.shape[0] > b:
+        return Outputs(
+            series.x[b], series.tau[b], series.s[b], series.p[b], series.i[b], series.u[b],
+            series.qm[b], series.stats[b],
+        )  # fmt: skip
+    return new_outputs(spec.n_steps, spec.nz, drive)
+
+
 @njit_parallel
-def run_batch(batch, grid, sums):
+def run_batch(batch, grid, sums, series):
     """:func:`run_one` for every run of ``batch`` (per-run fields with a leading run axis,
-    see ``records.PER_RUN``), in parallel, keeping no series: each run's series in a buffer
-    of its own, freed after its :func:`summarise` into ``sums`` (:class:`Summaries`)."""
+    see ``records.PER_RUN``), in parallel: each run into its rows of ``series``
+    (:class:`Outputs` with a run axis) or, when ``series`` has none (run axis 0), into a
+    buffer of its own that is freed after its :func:`summarise` into ``sums``."""
     for b in prange(batch.x0.shape[0]):
         spec = run_of(batch, b)
-        out = new_outputs(spec.n_steps, spec.nz, False)
+        out = outputs_of(series, b, spec, False)
         status, last_step = run_one(spec, out)
         summarise(spec, out, grid, sums, b, status, last_step)
 
 
 @njit_parallel
-def run_batch_drive(batch, grid, sums):
+def run_batch_drive(batch, grid, sums, series):
     """:func:`run_batch` for a batch with the drive chain (``run_drive``)."""
     for b in prange(batch.x0.shape[0]):
         spec = run_of(batch, b)
-        out = new_outputs(spec.n_steps, spec.nz, True)
+        out = outputs_of(series, b, spec, True)
         status, last_step = run_drive(spec, out)
         summarise(spec, out, grid, sums, b, status, last_step)
 

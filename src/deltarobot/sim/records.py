@@ -152,6 +152,13 @@ def new_outputs(n_steps, nz, drive=False):
     )
 
 
+def batch_outputs(n_steps: int, nz: int, batch: int, drive: bool) -> Outputs:
+    """Zeroed :class:`Outputs` of ``batch`` runs (a leading run axis; ``batch`` 0: a batch
+    that keeps no series)."""
+    one = new_outputs(n_steps, nz, drive) if batch else new_outputs(0, 0, False)
+    return Outputs(*(np.zeros((batch, *a.shape)) for a in one))
+
+
 class MetricGrid(NamedTuple):
     """What the in-loop metrics of a batch share: the sample times ``t`` (N + 1,) [s], the
     platform reference ``p_ref`` (N + 1, 3) [m], the steady window's start [s] and the

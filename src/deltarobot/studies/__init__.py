@@ -20,6 +20,7 @@ from .montecarlo import MonteCarloResult, run_montecarlo
 from .pareto import ParetoResult, pareto_mask, run_pareto
 from .plans import GainPlan, MonteCarloPlan, run_chunk
 from .sampling import VARY_KEYS, VarySpec, parse_vary, run_seed, sample
+from .series import load_series
 from .sweep import SweepResult, parse_grid, run_sweep
 from .tune import TuneResult, run_tune
 
@@ -40,6 +41,7 @@ __all__ = [
     "TuneResult",
     "VarySpec",
     "get_backend",
+    "load_series",
     "pareto_mask",
     "parse_grid",
     "parse_vary",

@@ -19,11 +19,14 @@ from __future__ import annotations
 import os
 from collections import Counter, deque
 from collections.abc import Iterable, Iterator, Sequence
+from pathlib import Path
 from typing import Any, Protocol
 
+from ..budget import run_bytes
 from ..errors import MissingExtraError
 from .errors import StudyError
 from .plans import Plan, run_chunk
+from .series import check_disk
 
 NAMES = ("local", "ray")
 
@@ -41,12 +44,27 @@ class Backend(Protocol):
 
 
 class LocalBackend:
-    """Chunks run one after the other in this process, each over all cores."""
+    """Chunks run one after the other in this process, each over all cores; with
+    ``series_dir`` every finished run's series are kept there (:mod:`.series`)."""
+
+    def __init__(self, series_dir: str | Path | None = None) -> None:
+        self.series_dir = None if series_dir is None else Path(series_dir)
 
     def map(self, plan: Plan, chunks: Iterable[Sequence[int]]) -> Iterator[list[dict[str, Any]]]:
-        """Rows of each chunk, in order (see :func:`deltarobot.studies.plans.run_chunk`)."""
+        """Rows of each chunk, in order (see :func:`deltarobot.studies.plans.run_chunk`).
+
+        Raises
+        ------
+        ResourceError
+            The series to keep would not fit on the disk (checked before any run).
+        """
+        chunks = list(chunks)
+        base = getattr(plan, "base", None)
+        if self.series_dir is not None and base is not None:
+            per_run = run_bytes(base.timing.n_steps, int(base.controller.n_states), True)
+            check_disk(self.series_dir, sum(len(c) for c in chunks), per_run)
         for chunk in chunks:
-            yield run_chunk(plan, chunk)
+            yield run_chunk(plan, chunk, self.series_dir)
 
     def close(self) -> None:
         """Nothing to release."""
@@ -193,18 +211,29 @@ class RayBackend:
         self.close()
 
 
-def get_backend(name: str, address: str | None = None, num_cpus: int | None = None) -> Backend:
-    """The backend called ``name`` (one of :data:`NAMES`).
+def get_backend(
+    name: str,
+    address: str | None = None,
+    num_cpus: int | None = None,
+    series_dir: str | Path | None = None,
+) -> Backend:
+    """The backend called ``name`` (one of :data:`NAMES`); ``series_dir``: keep every run's
+    series there (the local backend only).
 
     Raises
     ------
     StudyError
-        Unknown name.
+        Unknown name, or series to keep on another backend than the local one.
     MissingExtraError
         ``"ray"`` without Ray installed.
     """
     if name == "local":
-        return LocalBackend()
+        return LocalBackend(series_dir)
+    if series_dir is not None:
+        raise StudyError(
+            f"--keep-series writes each run's series into the study folder on this machine; "
+            f"it needs --backend local, not {name!r}"
+        )
     if name == "ray":
         return RayBackend(address=address, num_cpus=num_cpus)
     raise StudyError(f"--backend {name!r} is not known; choose one of {', '.join(NAMES)}")

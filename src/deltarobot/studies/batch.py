@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numba
 import numpy as np
@@ -30,7 +31,7 @@ from ..metrics import Metrics
 from ..scenarios import PlantKind, Scenario
 from ..sim import _compiled as C
 from ..sim._drive_loop import drive_summary
-from ..sim.records import LoopSpec, MetricGrid, has_drive, new_summaries
+from ..sim.records import LoopSpec, MetricGrid, batch_outputs, has_drive, new_summaries
 from ..sim.spec import build_spec, diverged, half_step_reference, stack_specs
 from .errors import StudyError
 
@@ -72,6 +73,8 @@ class Outcome:
     reason: str = ""
     metrics: Metrics | None = None
     stopped_at_s: float = math.nan
+    #: the run's time series when the batch kept them (:data:`SERIES` names), else None
+    series: dict[str, FloatArray] | None = None
 
     @property
     def ok(self) -> bool:
@@ -160,16 +163,39 @@ def batch_spec(jobs: Sequence[Job]) -> LoopSpec:
     return stack_specs([build_spec(job.scenario, ref) for job in jobs])
 
 
-def run_jobs(jobs: Sequence[Job]) -> list[Outcome]:
+#: the series a batch keeps of each run when asked (``run_jobs(keep_series=True)``):
+#: times [s]; joint angles, rates [rad, rad/s]; torque [N m]; sliding variable; platform
+#: position [m]; the references of q and p; with a drive, current [A], voltage [V] and the
+#: motor angle at the link [rad]
+SERIES = ("t", "q", "dq", "tau", "s", "p", "q_ref", "p_ref")
+DRIVE_SERIES = ("current", "voltage", "motor_angle")
+
+
+def _series(t: FloatArray, q_ref: FloatArray, p_ref: FloatArray, out: Any, i: int, drive: bool
+            ) -> dict[str, FloatArray]:  # fmt: skip
+    x = out.x[i]
+    series = dict(
+        t=t, q=x[:, 0:3], dq=x[:, 3:6], tau=out.tau[i], s=out.s[i], p=out.p[i], q_ref=q_ref,
+        p_ref=p_ref,
+    )  # fmt: skip
+    if drive:
+        series.update(current=out.i[i], voltage=out.u[i], motor_angle=out.qm[i])
+    return series
+
+
+def run_jobs(jobs: Sequence[Job], keep_series: bool = False) -> list[Outcome]:
     """Run ``jobs`` in one call of ``run_batch`` and return their outcomes, in order.
 
     Parameters
     ----------
     jobs : sequence of Job
         Runs that share the fields listed in ``_SHARED`` and one controller family;
-        the chunk size is ``len(jobs)``. No series are kept: each run's metrics are
-        computed in the loop's kernel right after it (memory ~ one run's series,
-        ``(N + 1) * (18 + nz) * 8`` bytes, per thread).
+        the chunk size is ``len(jobs)``. Each run's metrics are computed in the loop's
+        kernel right after it; no series are kept (memory ~ one run's series,
+        ``(N + 1) * (18 + nz) * 8`` bytes, per thread) unless ``keep_series``.
+    keep_series : bool
+        Keep every run's series (:data:`SERIES`) in its :class:`Outcome` (memory ~ one
+        run's series per job).
 
     Returns
     -------
@@ -187,12 +213,15 @@ def run_jobs(jobs: Sequence[Job]) -> list[Outcome]:
     if not jobs:
         return []
     first = jobs[0].scenario
-    threads = min(len(jobs), numba.get_num_threads())
+    held = len(jobs) if keep_series else min(len(jobs), numba.get_num_threads())
     check_memory(  # before the reference: it alone is most of one run's bytes
-        threads
+        held
         * run_bytes(first.timing.n_steps, int(first.controller.n_states), not first.drive.ideal),
-        f"{threads} runs of {first.timing.n_steps} steps at once (one per thread)",
-        "run shorter runs or on fewer threads (NUMBA_NUM_THREADS)",
+        f"{held} runs of {first.timing.n_steps} steps at once"
+        + (" (their series kept)" if keep_series else " (one per thread)"),
+        "run smaller chunks (--chunk) or shorter runs"
+        if keep_series
+        else "run shorter runs or on fewer threads (NUMBA_NUM_THREADS)",
     )
     spec = batch_spec(jobs)
     ref = half_step_reference(first)
@@ -200,9 +229,10 @@ def run_jobs(jobs: Sequence[Job]) -> list[Outcome]:
     _metrics.check_steady(grid.t, grid.t_steady)  # the runs share t: refused once, as simulate
     sums = new_summaries(len(jobs), spec.nz)
     drive = has_drive(spec)
+    out = batch_outputs(spec.n_steps, spec.nz, len(jobs) if keep_series else 0, drive)
     kernel = C.run_batch_drive if drive else C.run_batch
     with first_call(kernel):
-        kernel(spec, grid, sums)
+        kernel(spec, grid, sums, out)
     outcomes = []
     for i, job in enumerate(jobs):
         st = int(sums.status[i])
@@ -217,5 +247,6 @@ def run_jobs(jobs: Sequence[Job]) -> list[Outcome]:
                 spec.drive[i], sums.stats[i], sums.current_ends[i], spec.substeps
             )
             m = _metrics.with_drive(m, summary, first.duration)
-        outcomes.append(Outcome(job.index, OK, "", m, first.duration))
+        series = _series(grid.t, ref.q[::2], grid.p_ref, out, i, drive) if keep_series else None
+        outcomes.append(Outcome(job.index, OK, "", m, first.duration, series))
     return outcomes

@@ -12,6 +12,7 @@ import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
@@ -26,6 +27,7 @@ from .batch import Job, Outcome, check_batchable, run_jobs
 from .errors import StudyError, study_seed
 from .gains import check_keys, scenario_with_gains
 from .sampling import VarySpec, check_specs, parameter_columns, sample
+from .series import save_series
 
 #: the columns every results file starts with
 BASE_COLUMNS = ["index", "seed", "status", "code", "stopped_at_s", "reason"]
@@ -300,8 +302,12 @@ def _row(prep: Prepared, outcome: Outcome | None, drive: bool = False) -> dict[s
     }
 
 
-def run_chunk(plan: Plan, indices: Sequence[int]) -> list[dict[str, Any]]:
-    """Run the runs ``indices`` of ``plan`` in one batch; their rows, in order.
+def run_chunk(
+    plan: Plan, indices: Sequence[int], series_dir: Path | None = None
+) -> list[dict[str, Any]]:
+    """Run the runs ``indices`` of ``plan`` in one batch; their rows, in order. With
+    ``series_dir`` each finished run's series are written there first
+    (:mod:`.series`).
 
     Raises
     ------
@@ -310,12 +316,15 @@ def run_chunk(plan: Plan, indices: Sequence[int]) -> list[dict[str, Any]]:
     """
     prepared = [plan.prepare(int(i)) for i in indices]
     jobs = [p.job for p in prepared if p.job is not None]
-    outcomes = {o.index: o for o in _run_grouped(jobs)}
+    outcomes = {o.index: o for o in _run_grouped(jobs, series_dir is not None)}
+    if series_dir is not None:
+        for outcome in outcomes.values():
+            save_series(series_dir, outcome)
     drive = has_drive(plan)
     return [_row(p, outcomes.get(p.index), drive) for p in prepared]
 
 
-def _run_grouped(jobs: Sequence[Job]) -> list[Outcome]:
+def _run_grouped(jobs: Sequence[Job], keep_series: bool = False) -> list[Outcome]:
     """:func:`run_jobs` on ``jobs``, one batch per number of drive substeps.
 
     With a drive, the loop's plant substeps per step follow from the gear's mode
@@ -324,14 +333,14 @@ def _run_grouped(jobs: Sequence[Job]) -> list[Outcome]:
     so splitting changes no number.
     """
     if all(job.scenario.drive.ideal for job in jobs):
-        return run_jobs(jobs)
+        return run_jobs(jobs, keep_series)
     groups: dict[int, list[Job]] = {}
     for job in jobs:
         sc = job.scenario
         groups.setdefault(build_spec(sc, half_step_reference(sc)).substeps, []).append(job)
     if len(groups) == 1:
-        return run_jobs(jobs)
-    return [o for group in groups.values() for o in run_jobs(group)]
+        return run_jobs(jobs, keep_series)
+    return [o for group in groups.values() for o in run_jobs(group, keep_series)]
 
 
 def chunks(indices: Sequence[int], size: int) -> list[list[int]]:
