@@ -1,8 +1,10 @@
 """Figures of studies: metric distributions, gain heat maps, Pareto fronts, tuning history.
 
 Inputs are plain arrays and row dictionaries (the rows of a study's ``results.csv``),
-so the figures can be redrawn from the file alone. Each function writes one PNG and
-returns its path. Errors are shown in mrad, torques in N m, chattering in N m/s.
+so the figures can be redrawn from the file alone. Each function returns a
+:class:`~matplotlib.figure.Figure` on its own Agg canvas (a notebook shows it; no pyplot
+state is touched), and :func:`save` writes one to a PNG, as the studies do. Errors are
+shown in mrad, torques in N m, chattering in N m/s.
 """
 
 from __future__ import annotations
@@ -66,13 +68,13 @@ def _figure(**subplots: Any) -> tuple[Figure, Any]:
     """A new figure on the Agg canvas (no pyplot: importing this module leaves a
     notebook's backend alone) and its axes, ``Figure.subplots(**subplots)``."""
     figsize = subplots.pop("figsize")
-    fig = Figure(figsize=figsize)
+    fig = Figure(figsize=figsize, layout="tight")  # laid out when drawn: shown or saved
     FigureCanvasAgg(fig)
     return fig, fig.subplots(**subplots)
 
 
-def _save(fig: Figure, path: Path) -> Path:
-    fig.tight_layout()
+def save(fig: Figure, path: Path) -> Path:
+    """Write a figure of this module to ``path`` (PNG at 110 dpi), atomically."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     save_figure(fig, path, dpi=110)
@@ -99,8 +101,8 @@ def _grid(n: int) -> tuple[int, int]:
 
 
 def histograms(
-    rows: Sequence[Mapping[str, Any]], columns: Sequence[str], path: Path, title: str = ""
-) -> Path:
+    rows: Sequence[Mapping[str, Any]], columns: Sequence[str], title: str = ""
+) -> Figure:
     """One histogram per metric column over the finished runs, with p95 and worst marked."""
     nr, nc = _grid(len(columns))
     fig, axes = _figure(nrows=nr, ncols=nc, figsize=(4.2 * nc, 3.0 * nr), squeeze=False)
@@ -121,12 +123,10 @@ def histograms(
         ax.set_visible(False)
     if title:
         fig.suptitle(title)
-    return _save(fig, path)
+    return fig
 
 
-def boxplots(
-    rows: Sequence[Mapping[str, Any]], groups: Mapping[str, Sequence[str]], path: Path
-) -> Path:
+def boxplots(rows: Sequence[Mapping[str, Any]], groups: Mapping[str, Sequence[str]]) -> Figure:
     """Box plots (whiskers 5-95 %, worst as a dot) of groups of columns (e.g. per joint)."""
     nr, nc = _grid(len(groups))
     fig, axes = _figure(nrows=nr, ncols=nc, figsize=(4.2 * nc, 3.2 * nr), squeeze=False)
@@ -147,21 +147,20 @@ def boxplots(
         ax.grid(alpha=0.3)
     for ax in list(axes.flat)[len(groups) :]:
         ax.set_visible(False)
-    return _save(fig, path)
+    return fig
 
 
 def heatmap(
     x: ArrayLike,
     y: ArrayLike,
     values: ArrayLike,
-    path: Path,
     *,
     xlabel: str,
     ylabel: str,
     title: str,
     colorbar: str = "",
     log_color: bool = False,
-) -> Path:
+) -> Figure:
     """A heat map of ``values`` (ny, nx) over the gain grid ``x`` (nx,) × ``y`` (ny,).
 
     Cells that are not finite (every run diverged or the gains were invalid) are
@@ -187,17 +186,16 @@ def heatmap(
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.set_title(title)
-    return _save(fig, path)
+    return fig
 
 
 def sweep_lines(
     x: ArrayLike,
     series: Mapping[str, ArrayLike],
-    path: Path,
     *,
     xlabel: str,
     log_x: bool = False,
-) -> Path:
+) -> Figure:
     """One panel per series (e.g. mean RMS, chattering) against one swept gain."""
     xv = np.asarray(x, dtype=float)
     n = len(series)
@@ -209,15 +207,14 @@ def sweep_lines(
         if log_x:
             ax.set_xscale("log")
     axes[-1, 0].set_xlabel(xlabel)
-    return _save(fig, path)
+    return fig
 
 
 def pareto(
     families: Mapping[str, tuple[ArrayLike, ArrayLike, ArrayLike]],
-    path: Path,
     *,
     title: str = "Tracking RMS against chattering",
-) -> Path:
+) -> Figure:
     """Every gain point (dots) and each family's non-dominated front (line).
 
     ``families[name] = (rms [rad], chattering [N m/s], on_front (bool))`` per point.
@@ -239,10 +236,10 @@ def pareto(
     ax.set_title(title)
     ax.grid(alpha=0.3, which="both")
     ax.legend()
-    return _save(fig, path)
+    return fig
 
 
-def tuning_history(costs: ArrayLike, path: Path, *, start: float | None = None) -> Path:
+def tuning_history(costs: ArrayLike, *, start: float | None = None) -> Figure:
     """Cost of every evaluation and the best so far."""
     c = np.asarray(costs, dtype=float)
     fig, ax = _figure(figsize=(6.4, 3.6))
@@ -264,4 +261,4 @@ def tuning_history(costs: ArrayLike, path: Path, *, start: float | None = None) 
         ax.set_yscale("log")
     ax.grid(alpha=0.3)
     ax.legend()
-    return _save(fig, path)
+    return fig

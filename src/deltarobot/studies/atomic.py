@@ -27,10 +27,9 @@ def umask() -> int:
     return mask
 
 
-def atomic_figure(draw: Callable[[Path], Any], path: Path | str) -> Path:
-    """``draw(path)`` saves a figure through ``report``'s figure writers, which write it
-    atomically (``run_folder.save_figure``); returns ``path``."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    draw(path)
-    return path
+def atomic_figure(draw: Callable[[], Any], path: Path | str) -> Path:
+    """The figure ``draw()`` returns (``report.study_figures``), written to ``path``
+    atomically (``study_figures.save``); returns ``path``."""
+    from ..report.study_figures import save
+
+    return save(draw(), Path(path))

@@ -380,7 +380,7 @@ def draw_figures(rows: Sequence[Mapping[str, Any]], folder: Path) -> list[Path]:
     }
     return [
         _store.atomic_figure(
-            lambda p: F.histograms(rows, HISTOGRAM_COLUMNS, p), folder / "histograms.png"
+            lambda: F.histograms(rows, HISTOGRAM_COLUMNS), folder / "histograms.png"
         ),
-        _store.atomic_figure(lambda p: F.boxplots(rows, groups, p), folder / "boxplots.png"),
+        _store.atomic_figure(lambda: F.boxplots(rows, groups), folder / "boxplots.png"),
     ]

@@ -250,7 +250,7 @@ def _run(
         from ..report.study_figures import pareto as draw
 
         fig = atomic_figure(
-            lambda p: draw(plot, p, title=f"Precision against chattering on {base.name}"),
+            lambda: draw(plot, title=f"Precision against chattering on {base.name}"),
             folder / "pareto.png",
         )
     result = ParetoResult(folder, sweeps, fronts, dom)

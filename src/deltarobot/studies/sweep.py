@@ -323,7 +323,7 @@ def draw_figures(
         x = [p[a.key] for p in ordered]
         return [
             _store.atomic_figure(
-                lambda p: F.sweep_lines(x, series, p, xlabel=a.key, log_x=a.log),
+                lambda: F.sweep_lines(x, series, xlabel=a.key, log_x=a.log),
                 folder / "sweep.png",
             )
         ]
@@ -337,12 +337,11 @@ def draw_figures(
     ):
         z = _matrix(axes, sub, col) * scale
 
-        def draw(p: Path, z: np.ndarray = z, label: str = label) -> Path:
+        def draw(z: np.ndarray = z, label: str = label) -> Any:
             return F.heatmap(
                 axes[0].values,
                 axes[1].values,
                 z,
-                p,
                 xlabel=axes[0].key,
                 ylabel=axes[1].key,
                 title=f"{label} (mean over samples)",

@@ -262,7 +262,7 @@ def _write_outputs(
         costs = [e["cost"] for e in evals]
         figs = [
             _store.atomic_figure(
-                lambda p: tuning_history(costs, p, start=start_cost),
+                lambda: tuning_history(costs, start=start_cost),
                 folder / "figures" / "tuning.png",
             )
         ]
