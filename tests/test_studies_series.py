@@ -10,6 +10,8 @@ from deltarobot.cli import main
 from deltarobot.errors import ResourceError
 from deltarobot.studies import MonteCarloPlan, load_series, parse_vary, run_montecarlo, sample
 from deltarobot.studies.backends import LocalBackend
+from deltarobot.studies.errors import StudyError
+from deltarobot.studies.series import series_bytes
 
 VARY = ["mass_scale=0.2", "payload=0:0.3"]
 
@@ -30,6 +32,8 @@ def test_keep_series_writes_what_simulate_gives(tmp_path, capsys):
         np.testing.assert_allclose(kept["q"], res.q, rtol=1e-9, atol=1e-12)
         np.testing.assert_allclose(kept["tau"], res.tau, rtol=1e-9, atol=1e-9)
         np.testing.assert_allclose(kept["p_ref"], res.p_ref, rtol=0, atol=1e-12)
+    size = (out / "series" / "run_000000.npz").stat().st_size  # the disk check's estimate
+    assert series_bytes(base.timing.n_steps, False) == pytest.approx(size, rel=0.05)
     # without the flag: no series, and reading one says why
     plain = tmp_path / "plain"
     assert main([*argv, "--no-progress", "--out", str(plain)]) == 0
@@ -63,3 +67,19 @@ def test_keep_series_is_refused_on_ray_and_on_a_full_disk(tmp_path, capsys, monk
     base = dataclasses.replace(dr.load_scenario("thesis-circle"), duration=2.5)
     with pytest.raises(ResourceError, match=r"--keep-series: 2 runs' series need"):
         list(LocalBackend(tmp_path / "s").map(MonteCarloPlan(base, (), 0, 2), [[0, 1]]))
+
+
+def test_tune_and_pareto_do_not_keep_series(tmp_path, capsys):
+    """Their batches number runs from 0 again (evaluations, families): files would clash."""
+    from deltarobot.studies import run_pareto, run_tune
+
+    base = dataclasses.replace(dr.load_scenario("thesis-circle"), duration=2.5)
+    keeping = LocalBackend(series_dir=tmp_path / "series")
+    with pytest.raises(StudyError, match="tune does not keep series"):
+        run_tune(base, out=tmp_path / "t", backend=keeping)
+    with pytest.raises(StudyError, match="pareto does not keep series"):
+        run_pareto(base, ["anftsmc", "csmc"], out=tmp_path / "p", backend=keeping)
+    with pytest.raises(SystemExit) as exit_:  # not an option of tune
+        main(["tune", "--keep-series", "--out", str(tmp_path / "cli")])
+    assert exit_.value.code == 2
+    assert "--keep-series" in capsys.readouterr().err

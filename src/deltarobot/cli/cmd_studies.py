@@ -14,7 +14,9 @@ from ._args import add_command, add_list_option, int_at_least, positive_int
 from ._scenario import add_scenario_options, default_out, scenario_from_args
 
 
-def _common(p: argparse.ArgumentParser, *, vary: bool = True, resume: bool = True) -> None:
+def _common(
+    p: argparse.ArgumentParser, *, vary: bool = True, resume: bool = True, series: bool = False
+) -> None:
     add_scenario_options(p)
     p.add_argument("--seed", type=int, default=0, help="study seed (default 0)")
     if vary:
@@ -47,13 +49,14 @@ def _common(p: argparse.ArgumentParser, *, vary: bool = True, resume: bool = Tru
         metavar="ADDR",
         help="Ray cluster to join (default $RAY_ADDRESS, else a local Ray started for the study)",
     )
-    p.add_argument(
-        "--keep-series",
-        action="store_true",
-        help="keep every finished run's time series in DIR/series/run_<index>.npz (about 2 MB "
-        "per 10 s run; deltarobot.studies.load_series reads one); by default a study keeps "
-        "none, only each run's metrics",
-    )
+    if series:
+        p.add_argument(
+            "--keep-series",
+            action="store_true",
+            help="keep every finished run's time series in DIR/series/run_<index>.npz (about "
+            "2 MB per 10 s run; deltarobot.studies.load_series reads one); by default a study "
+            "keeps none, only each run's metrics",
+        )
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--no-figures", action="store_true", help="skip the figures")
 
@@ -76,7 +79,7 @@ def _run_with_backend(args: argparse.Namespace, folder: Path, fn: Any, **kwargs:
     from ..studies.backends import get_backend
     from ..studies.series import FOLDER
 
-    series = folder / FOLDER if args.keep_series else None
+    series = folder / FOLDER if getattr(args, "keep_series", False) else None
     backend = get_backend(args.backend, address=args.ray_address, series_dir=series)
     # what a --resume repaired in the results file: one line on stderr, as it happens
     log = logging.getLogger("deltarobot.studies")
@@ -288,7 +291,7 @@ def _pareto(args: argparse.Namespace) -> int:
 def register(sub: Any) -> None:
     """Add ``montecarlo``, ``sweep``, ``tune`` and ``pareto``."""
     p = add_command(sub, "montecarlo", _montecarlo, replace_controller=True)
-    _common(p)
+    _common(p, series=True)
     p.add_argument("--n", type=positive_int, default=100, help="number of runs (default 100)")
     p.add_argument(
         "--controller",
@@ -305,7 +308,7 @@ def register(sub: Any) -> None:
     )
 
     p = add_command(sub, "sweep", _sweep)
-    _common(p)
+    _common(p, series=True)
     _family_options(p, samples=1, per="point")
     add_list_option(
         p,

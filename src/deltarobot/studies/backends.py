@@ -22,11 +22,10 @@ from collections.abc import Iterable, Iterator, Sequence
 from pathlib import Path
 from typing import Any, Protocol
 
-from ..budget import run_bytes
 from ..errors import MissingExtraError
 from .errors import StudyError
 from .plans import Plan, run_chunk
-from .series import check_disk
+from .series import check_disk, series_bytes
 
 NAMES = ("local", "ray")
 
@@ -61,7 +60,7 @@ class LocalBackend:
         chunks = list(chunks)
         base = getattr(plan, "base", None)
         if self.series_dir is not None and base is not None:
-            per_run = run_bytes(base.timing.n_steps, int(base.controller.n_states), True)
+            per_run = series_bytes(base.timing.n_steps, not base.drive.ideal)
             check_disk(self.series_dir, sum(len(c) for c in chunks), per_run)
         for chunk in chunks:
             yield run_chunk(plan, chunk, self.series_dir)
@@ -231,8 +230,8 @@ def get_backend(
         return LocalBackend(series_dir)
     if series_dir is not None:
         raise StudyError(
-            f"--keep-series writes each run's series into the study folder on this machine; "
-            f"it needs --backend local, not {name!r}"
+            "keeping the series (--keep-series, series_dir) writes them into the study "
+            f"folder on this machine; it needs the local backend, not {name!r}"
         )
     if name == "ray":
         return RayBackend(address=address, num_cpus=num_cpus)

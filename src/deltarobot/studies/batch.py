@@ -5,7 +5,7 @@ of :func:`deltarobot.sim._compiled.run_batch`, which runs them in parallel over
 all cores (``numba.prange``) and computes each run's metrics in the same kernel right after
 the run (the compiled pass :func:`deltarobot.metrics.compute` makes); a run's series live
 in a buffer of its thread and are dropped, so a study keeps no time series and its memory
-is one run's series per thread.
+is one run's series per thread, unless it asks to keep them (``keep_series``).
 
 Each run's specification comes from :func:`deltarobot.sim.spec.build_spec`, the same
 function :func:`deltarobot.simulate` uses, so a batch run gives what ``simulate`` gives

@@ -33,6 +33,7 @@ from .errors import StudyError, check_list, study_seed
 from .fronts import Dominance, dominance, front_curve, pareto_mask
 from .lock import study_lock
 from .sampling import parse_vary, spec_texts
+from .series import refuse_kept_series
 from .store import atomic_figure, atomic_write_text, check_fresh, write_definition
 from .sweep import Axis, SweepResult, parse_axis, run_sweep
 
@@ -146,6 +147,7 @@ def run_pareto(
     StudyError
         Unknown controller, bad grid or vary option, or existing results without resume.
     """
+    refuse_kept_series(backend, "pareto")
     check_list(controllers, "controllers", "['anftsmc', 'csmc']")
     check_list(grid, "grid", "['csmc.k_s=0.5:8:5:log']")
     check_list(vary, "vary", "['mass_scale=0.1']")

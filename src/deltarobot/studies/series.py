@@ -1,10 +1,11 @@
 """The time series a study keeps when asked (``--keep-series``): one ``.npz`` per run.
 
 A study keeps no series by default (each run's metrics are computed in the batch kernel
-right after it). With ``--keep-series`` (``LocalBackend(series_dir=...)``) each finished
-run's series (``batch.SERIES``, with a drive ``batch.DRIVE_SERIES``) are written, whole
-or not at all, to ``<study>/series/run_<index>.npz`` before its row joins
-``results.csv``, so a row on the disk has its series; a run that diverged has none.
+right after it). With ``--keep-series`` (``montecarlo``, ``sweep``;
+``LocalBackend(series_dir=...)`` in Python) each finished run's series (``batch.SERIES``,
+with a drive ``batch.DRIVE_SERIES``) are written, whole or not at all, to
+``<study>/series/run_<index>.npz`` before its row joins ``results.csv``, so a row that a
+run with the flag wrote has its series; a run that diverged has none.
 """
 
 from __future__ import annotations
@@ -18,7 +19,8 @@ from numpy.typing import NDArray
 
 from .._atomic import atomic_path
 from ..errors import ResourceError
-from .batch import Outcome
+from .batch import DRIVE_SERIES, SERIES, Outcome
+from .errors import StudyError
 
 #: the folder of a study that holds the kept series
 FOLDER = "series"
@@ -58,6 +60,29 @@ def load_series(study: str | Path, index: int) -> dict[str, NDArray[np.float64]]
         )
     with np.load(path) as data:
         return {name: data[name] for name in data.files}
+
+
+def refuse_kept_series(backend: object, study: str) -> None:
+    """Refuse a backend that keeps series for a ``study`` whose runs share indices across
+    its batches (``tune``'s evaluations, ``pareto``'s families): their files would overwrite
+    each other.
+
+    Raises
+    ------
+    StudyError
+        ``backend`` keeps series.
+    """
+    if getattr(backend, "series_dir", None) is not None:
+        raise StudyError(
+            f"{study} does not keep series (its batches number their runs from 0 again, so "
+            "the files would overwrite each other); keep them with montecarlo or sweep"
+        )
+
+
+def series_bytes(n_steps: int, drive: bool) -> int:
+    """About what one run's ``.npz`` takes on the disk: ``t`` and the (N + 1, 3) series."""
+    columns = 1 + 3 * (len(SERIES) - 1) + (3 * len(DRIVE_SERIES) if drive else 0)
+    return 8 * (n_steps + 1) * columns + 4096
 
 
 def check_disk(folder: Path, n_runs: int, bytes_per_run: int) -> None:

@@ -47,6 +47,7 @@ from .lock import study_lock
 from .objective import Objective
 from .plans import ROW_BYTES, GainPlan
 from .sampling import parse_vary, spec_texts
+from .series import refuse_kept_series
 
 METHODS = ("nelder-mead", "differential-evolution")
 
@@ -150,6 +151,7 @@ def run_tune(
         Unknown method, key or bound, a budget < 2, starting gains outside the bounds
         or not > 0, or existing results in ``out``.
     """
+    refuse_kept_series(backend, "tune")
     if method not in METHODS:
         raise StudyError(f"--method {method!r} is not known; choose one of {', '.join(METHODS)}")
     integer(budget, "--budget", low=2, error=StudyError)
