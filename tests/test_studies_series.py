@@ -83,3 +83,18 @@ def test_tune_and_pareto_do_not_keep_series(tmp_path, capsys):
         main(["tune", "--keep-series", "--out", str(tmp_path / "cli")])
     assert exit_.value.code == 2
     assert "--keep-series" in capsys.readouterr().err
+
+
+def test_kept_series_count_against_the_memory_budget(tmp_path, monkeypatch):
+    """Kept, a chunk's series are all in memory until saved: its runs are counted, not the
+    threads (without keeping them the same budget runs the chunk)."""
+    from deltarobot import budget
+
+    base = dataclasses.replace(dr.load_scenario("thesis-circle"), duration=2.5)
+    plan = MonteCarloPlan(base, (), 0, 4)
+    monkeypatch.setenv(budget.BUDGET_VARIABLE, str(budget.run_bytes(2500, 9, True) * 2))
+    with pytest.raises(ResourceError, match="the series of 4 runs"):
+        list(LocalBackend(tmp_path / "series").map(plan, [[0, 1, 2, 3]]))
+    assert not list((tmp_path / "series").glob("*.npz"))
+    rows = next(iter(LocalBackend().map(plan, [[0, 1, 2, 3]])))
+    assert [r["status"] for r in rows] == ["ok"] * 4

@@ -18,6 +18,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from .._validate import integer
+from ..budget import check_memory, run_bytes
 from ..control import CompiledController
 from ..errors import DeltaRobotError
 from ..metrics import Metrics
@@ -316,6 +317,13 @@ def run_chunk(
     """
     prepared = [plan.prepare(int(i)) for i in indices]
     jobs = [p.job for p in prepared if p.job is not None]
+    if series_dir is not None and jobs:  # every group's series live until they are saved
+        first = jobs[0].scenario
+        check_memory(
+            len(jobs) * run_bytes(first.timing.n_steps, int(first.controller.n_states), True),
+            f"the series of {len(jobs)} runs of {first.timing.n_steps} steps",
+            "run smaller chunks (--chunk) or shorter runs",
+        )
     outcomes = {o.index: o for o in _run_grouped(jobs, series_dir is not None)}
     if series_dir is not None:
         for outcome in outcomes.values():
