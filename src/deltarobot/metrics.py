@@ -63,8 +63,7 @@ class Metrics:
         return asdict(self)
 
 
-def check_steady(t: FloatArray, t_steady: float) -> None:
-    """Refuse a run of sample times ``t`` [s] with fewer than two in the steady window."""
+def _check_steady(t: FloatArray, t_steady: float) -> None:
     if int(np.count_nonzero(t >= t_steady - STEADY_SLACK)) < 2:
         raise ValueError(
             f"the run ends at t={t[-1]:.6g} s, before the steady-state window t >= {t_steady} s; "
@@ -119,7 +118,7 @@ def compute(
     ValueError
         The run is shorter than ``t_steady``.
     """
-    check_steady(t, t_steady)
+    _check_steady(t, t_steady)
     vector = np.empty(N_METRICS)
     metric_vector(t, q, q_ref, dq, tau, p, p_ref, t_steady, tol, vector)
     return from_vector(vector, t_steady, tol)

@@ -226,7 +226,6 @@ def run_jobs(jobs: Sequence[Job], keep_series: bool = False) -> list[Outcome]:
     spec = batch_spec(jobs)
     ref = half_step_reference(first)
     grid = MetricGrid(ref.t[::2].copy(), ref.p[::2].copy(), *_METRIC_WINDOW)
-    _metrics.check_steady(grid.t, grid.t_steady)  # the runs share t: refused once, as simulate
     sums = new_summaries(len(jobs), spec.nz)
     drive = has_drive(spec)
     out = batch_outputs(spec.n_steps, spec.nz, len(jobs) if keep_series else 0, drive)
