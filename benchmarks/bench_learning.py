@@ -11,8 +11,10 @@
    and after (X and Y combined), and the wall time (``--processes`` worker processes).
 
 Run: ``.venv/bin/python benchmarks/bench_learning.py [--iterations N] [--samples N]
-[--signal measured|link] [--mujoco]``. The numbers of docs/controllers.md came from
-``--samples 300 --mujoco`` and ``--samples 300 --signal link``.
+[--signal measured|link] [--cutoff HZ] [--no-safeguard] [--gear-side-torque N_M]
+[--mujoco]``. The numbers of docs/controllers.md came from ``--samples 300 --mujoco``,
+``--samples 300 --signal link`` and, with the wide gear compensation,
+``--gear-side-torque 3 --cutoff 18 --no-safeguard --iterations 16 [--signal link]``.
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ import numpy as np
 import deltarobot as dr
 from deltarobot.errors import ResultWarning
 from deltarobot.learning import LearningSettings, Trial, learn
+from deltarobot.scenarios.scenario import GEAR_SIDE_TORQUE
 from deltarobot.studies import parse_vary, sample
 
 SCENARIOS = ("thesis-circle-drive", "thesis-circle-drive-compensated")
@@ -54,8 +57,11 @@ def _row(label: str, tr: Trial, rating: float) -> str:
     )
 
 
-def judge(controllers: list[str], plants: list[str], settings: LearningSettings) -> None:
-    """Print trial 0 and the last trial of each scenario, controller, plant and signal."""
+def judge(
+    controllers: list[str], plants: list[str], settings: LearningSettings, side: float
+) -> None:
+    """Print trial 0 and the last trial of each scenario, controller, plant and signal;
+    ``side``: the gear compensation's side torque [N m] where the scenario has one."""
     print(
         f"{'scenario / controller / plant / signal, trial':70s} {'joint':>7s} {'X':>6s} "
         f"{'Y':>6s} {'chat':>7s} {'conv':>6s} {'I_rms':>5s}  targets (joint, XY, chat, "
@@ -65,6 +71,7 @@ def judge(controllers: list[str], plants: list[str], settings: LearningSettings)
     for name in SCENARIOS:
         for controller in controllers:
             base = dr.load_scenario(name).with_controller(controller)
+            base = dataclasses.replace(base, gear_side_torque=side)
             rating = base.drive.continuous_current
             for plant in plants:
                 for signal in ("measured", "link"):
@@ -78,12 +85,13 @@ def judge(controllers: list[str], plants: list[str], settings: LearningSettings)
                     print(_row(f"{label}, {s.iterations} ({wall:.0f} s)", res.trials[-1], rating))
 
 
-def _one(job: tuple[int, LearningSettings]) -> tuple[int, float, float, float]:
-    """Learn on Monte Carlo sample ``index``: its index, the XY RMS [m] (of X and Y
-    combined, ``hypot``, as ``deltarobot montecarlo`` reports it) before and after, and the
-    joint RMS [rad] after."""
-    index, settings = job
+def _one(job: tuple[int, LearningSettings, float]) -> tuple[int, float, float, float]:
+    """Learn on Monte Carlo sample ``index`` (gear side torque ``side`` [N m]): its index,
+    the XY RMS [m] (of X and Y combined, ``hypot``, as ``deltarobot montecarlo`` reports
+    it) before and after, and the joint RMS [rad] after."""
+    index, settings, side = job
     base = dr.load_scenario("thesis-circle-drive-compensated")
+    base = dataclasses.replace(base, gear_side_torque=side)
     scenario = sample(base, parse_vary(VARY), 1, index).scenario
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ResultWarning)
@@ -97,18 +105,20 @@ def _one(job: tuple[int, LearningSettings]) -> tuple[int, float, float, float]:
     )
 
 
-def montecarlo(n: int, settings: LearningSettings, processes: int) -> None:
+def montecarlo(n: int, settings: LearningSettings, side: float, processes: int) -> None:
     """Print the percentiles of the XY RMS before and after learning over ``n`` samples."""
     start = time.perf_counter()
-    jobs = [(i, settings) for i in range(n)]
+    jobs = [(i, settings, side) for i in range(n)]
     with multiprocessing.get_context("spawn").Pool(processes) as pool:
         rows = sorted(pool.map(_one, jobs))
     wall = time.perf_counter() - start
     before, after, joint = (np.array([r[k] for r in rows]) for k in (1, 2, 3))
     print(
         f"\nMonte Carlo, {n} samples of thesis-circle-drive-compensated ({', '.join(VARY)}; "
-        f"seed 1), {settings.iterations} iterations each on the {settings.signal} signal, "
-        f"rigid plant: {wall:.0f} s wall on {processes} processes"
+        f"seed 1), {settings.iterations} iterations each on the {settings.signal} signal "
+        f"(Q at {settings.cutoff_hz:g} Hz, safeguard {'on' if settings.safeguard else 'off'}, "
+        f"gear side torque {side:g} N m), rigid plant: {wall:.0f} s wall on {processes} "
+        "processes"
     )
     print(f"{'XY RMS [mm]':24s} {'median':>8s} {'p95':>8s} {'worst':>8s}")
     for label, v in (("before learning", before), ("after learning", after)):
@@ -128,18 +138,32 @@ def main() -> None:
     p.add_argument("--controllers", default="dob-csmc,csmc,anftsmc")
     p.add_argument("--samples", type=int, default=20, help="Monte Carlo samples (0: none)")
     p.add_argument("--signal", choices=("measured", "link"), default="measured")
+    p.add_argument("--cutoff", type=float, default=LearningSettings().cutoff_hz, help="Q [Hz]")
+    p.add_argument("--no-safeguard", action="store_true", help="learn from every trial")
+    p.add_argument(
+        "--gear-side-torque",
+        type=float,
+        default=GEAR_SIDE_TORQUE,
+        help="the compensated set-up's controller.gear_side_torque [N m]",
+    )
     p.add_argument("--processes", type=int, default=2)
     p.add_argument("--mujoco", action="store_true", help="judge on the MuJoCo plant too")
     p.add_argument("--no-judge", action="store_true", help="the Monte Carlo study only")
     args = p.parse_args()
-    settings = LearningSettings(iterations=args.iterations, signal=args.signal)
+    settings = LearningSettings(
+        iterations=args.iterations,
+        signal=args.signal,
+        cutoff_hz=args.cutoff,
+        safeguard=not args.no_safeguard,
+    )
+    side = args.gear_side_torque
     if not args.no_judge:
         plants = ["rigid", "mujoco"] if args.mujoco else ["rigid"]
         with warnings.catch_warnings():  # the saturated runs say so in their figures
             warnings.simplefilter("ignore", ResultWarning)
-            judge(args.controllers.split(","), plants, settings)
+            judge(args.controllers.split(","), plants, settings, side)
     if args.samples:
-        montecarlo(args.samples, settings, args.processes)
+        montecarlo(args.samples, settings, side, args.processes)
 
 
 if __name__ == "__main__":

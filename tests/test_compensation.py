@@ -12,8 +12,9 @@ from deltarobot.control import DOBCSMC, DOBCSMCGains
 from deltarobot.drive._kernels import gear_torque
 from deltarobot.errors import ScenarioError
 from deltarobot.scenarios import DelayCompensation, load_scenario, scenario_from_dict
+from deltarobot.scenarios.scenario import GEAR_SIDE_TORQUE
 from deltarobot.sim import simulate
-from deltarobot.sim._drive_loop import GEAR_SIDE_TORQUE, gear_deflection
+from deltarobot.sim._drive_loop import gear_deflection
 
 HOLD = dr.trajectories.get("circle", radius=1e-9, frequency=1e-6)  # a pose held still
 
@@ -46,7 +47,7 @@ def test_the_expected_deflection_inverts_the_gear(tau):
     d = dr.drive_preset("maxon-re40-precision").params()
     q = 0.7
     # the drive's own gear model, at rest, gives back the torque away from zero
-    got = gear_torque(d, q, 0.0, q + gear_deflection(d, tau), 0.0)
+    got = gear_torque(d, q, 0.0, q + gear_deflection(d, tau, GEAR_SIDE_TORQUE), 0.0)
     assert got == pytest.approx(tau, rel=1e-5)  # tanh(8) = 1 - 2e-7
     assert GEAR_SIDE_TORQUE < 0.2 * abs(tau)
 
@@ -85,6 +86,10 @@ def test_the_options_read_and_write_in_toml():
     assert sc.delay_compensation is DelayCompensation.ALIGN and sc.gear_compensation
     again = scenario_from_dict(tomllib.loads(sc.to_toml()), "file")
     assert (again.delay_compensation, again.gear_compensation) == (DelayCompensation.ALIGN, True)
+    assert again.gear_side_torque == GEAR_SIDE_TORQUE
+    data["controller"]["gear_side_torque"] = 3.0
+    wide = scenario_from_dict(tomllib.loads(scenario_from_dict(data, "file").to_toml()), "file")
+    assert wide.gear_side_torque == 3.0
 
 
 @pytest.mark.parametrize(
@@ -92,6 +97,9 @@ def test_the_options_read_and_write_in_toml():
     [
         ("delay_compensation", "predict", r"controller.delay_compensation = 'predict' .* 'align'"),
         ("gear_compensation", 1, "controller.gear_compensation must be true or false"),
+        ("gear_side_torque", 0.0, r"controller.gear_side_torque must be a finite number > 0 N m"),
+        ("gear_side_torque", "wide", r"controller.gear_side_torque must be a number, got 'wide'"),
+        ("gear_side_torque", -1.0, r"controller.gear_side_torque must be .* > 0 N m, got -1.0"),
     ],
 )
 def test_bad_options_are_named(key, value, match):

@@ -171,10 +171,11 @@ class Recorder:
         return np.zeros(0)
 
 
-@pytest.mark.parametrize("cycles", [0, 2])
-def test_the_reading_is_what_the_controller_was_given(cycles):
-    """With the encoder, the gear compensation and the delay, the reading rebuilt from
-    the logs is what the loop handed the controller ``cycles`` samples later."""
+@pytest.mark.parametrize(("cycles", "side"), [(0, 0.05), (2, 0.05), (1, 3.0)])
+def test_the_reading_is_what_the_controller_was_given(cycles, side):
+    """With the encoder, the gear compensation (its side torque ``side`` [N m]) and the
+    delay, the reading rebuilt from the logs is what the loop handed the controller
+    ``cycles`` samples later."""
     ctrl = Recorder()
     sc = dataclasses.replace(
         COMPENSATED,
@@ -182,6 +183,7 @@ def test_the_reading_is_what_the_controller_was_given(cycles):
         controller=ctrl,
         controller_name="recorder",
         delay_compensation=dr.scenarios.DelayCompensation.NONE,
+        gear_side_torque=side,
         sensor=dataclasses.replace(COMPENSATED.sensor, delay=cycles * 1e-3),
     )
     result = dr.simulate(sc)
@@ -263,18 +265,34 @@ def test_the_command_writes_its_files(tmp_path, capsys):
     assert "already holds a run" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("signal", ["measured", "link"])
-def test_the_docs_quote_what_learning_gives(signal):
+#: the rows of docs/controllers.md's table checked here: the set-up's label, the trial
+#: column's words before "6–16", the side torque [N m] and the learning settings
+DOC_ROWS = {
+    "measured, default": ("compensated", "measured", 0.05, LearningSettings(signal="measured")),
+    "link, default": ("compensated", "link", 0.05, LearningSettings(signal="link")),
+    "link, wide": (
+        "compensated, τ_s = 3 N m",
+        "link, wide",
+        3.0,
+        LearningSettings(signal="link", cutoff_hz=18.0, safeguard=False),
+    ),
+}
+
+
+@pytest.mark.parametrize("row_name", list(DOC_ROWS))
+def test_the_docs_quote_what_learning_gives(row_name):
     """docs/controllers.md's rows of DOB-CSMC learning on the compensated drive (rigid):
     the median and range over trials 6 to 16 of the joint RMS, the median X / Y RMS."""
+    setup, trial, side, settings = DOC_ROWS[row_name]
     text = (Path(__file__).resolve().parents[1] / "docs" / "controllers.md").read_text()
     row = re.search(
-        rf"\n\| `dob-csmc` \| compensated \| rigid \| {signal}, 6–16 \| ([\d.]+) \(([\d.]+)–"
-        r"([\d.]+)\) \| ([\d.]+) / ([\d.]+) \(",
+        rf"\n\| `dob-csmc` \| {re.escape(setup)} \| rigid \| {trial}, 6–16 \| ([\d.]+) "
+        r"\(([\d.]+)–([\d.]+)\) \| ([\d.]+) / ([\d.]+) \(",
         text,
     )
-    assert row, f"docs/controllers.md: no row of dob-csmc learning on the {signal} signal"
-    trials = learn(COMPENSATED, LearningSettings(signal=signal, iterations=16)).trials[6:]
+    assert row, f"docs/controllers.md: no row of dob-csmc learning, {row_name}"
+    scenario = dataclasses.replace(COMPENSATED, gear_side_torque=side)
+    trials = learn(scenario, dataclasses.replace(settings, iterations=16)).trials[6:]
     joint = [1e3 * tr.joint_rms_rad for tr in trials]
     median, low, high, x, y = map(float, row.groups())
     assert median == pytest.approx(np.median(joint), rel=0.1)

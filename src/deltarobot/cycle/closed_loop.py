@@ -140,6 +140,7 @@ def cycle_scenario(
         extra = {
             "delay_compensation": comp.delay_compensation,
             "gear_compensation": comp.gear_compensation,
+            "gear_side_torque": comp.gear_side_torque,
         }
     n = max(cycles, math.ceil(2.5 / plan.cycle_time))
     # the scenario's robot is the controller's model: with the payload and the rotor;

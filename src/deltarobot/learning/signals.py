@@ -21,7 +21,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..scenarios import Scenario
-from ..sim._drive_loop import GEAR_SIDE_TORQUE
 from ..sim.result import SimulationResult
 
 FloatArray = NDArray[np.float64]
@@ -57,7 +56,7 @@ def measured_angles(scenario: Scenario, result: SimulationResult, trial: int = 0
             held[0] = drive.efficiency * drive.ratio * drive.torque_constant * result.current[0]
             held[1:] = result.tau[::ratio][:-1]
             angle -= held / drive.stiffness + 0.5 * drive.backlash * np.tanh(
-                held / GEAR_SIDE_TORQUE
+                held / scenario.gear_side_torque
             )
     sensor = scenario.sensor
     if sensor.noise_q > 0.0:

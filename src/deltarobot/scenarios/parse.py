@@ -12,7 +12,8 @@ docs/scenarios.md and the built-in files for examples):
     [controller]   name = one of deltarobot.control.NAMES; model = "lumped" |
                    "lumped-frozen" | "rigid"; mode = "continuous" | "sampled";
                    period [s]; delay_compensation = "none" | "align";
-                   gear_compensation = true | false (with a drive);
+                   gear_compensation = true | false (with a drive); gear_side_torque
+                   [N m] (the compensation's width across the play);
                    [controller.gains] overrides fields of the gain set
     [trajectory]   name = one of deltarobot.trajectories.NAMES; other keys are its fields
     [disturbance]  thesis_scale (factor on §5.8's τ_d, 0 for none); phase_offset, 3 rows
@@ -54,7 +55,7 @@ from ..shaping import InputShaper
 from .builtin import read_scenario_text
 from .controllers import build_controller
 from .enums import ControllerModel, ControlMode, DelayCompensation, PlantKind
-from .scenario import Scenario, Sensor
+from .scenario import GEAR_SIDE_TORQUE, Scenario, Sensor
 
 #: the top-level keys of a scenario file (two strings, the rest tables)
 TOP_LEVEL_KEYS = frozenset(
@@ -135,6 +136,13 @@ def _rows(value: Any, key: str) -> tuple[tuple[float, ...], ...] | None:
     ):
         raise ScenarioError(f"{key} must be a list of 3 lists of numbers [rad], got {value!r}")
     return tuple(tuple(float(v) for v in r) for r in value)
+
+
+#: the keys of a scenario's ``[controller]`` table
+CONTROLLER_KEYS = {
+    "name", "model", "mode", "period", "delay_compensation", "gear_compensation",
+    "gear_side_torque", "gains",
+}  # fmt: skip
 
 
 def _get_number(table: dict[str, Any], key: str, default: float, where: str) -> float:
@@ -247,7 +255,7 @@ def _from_dict(data: dict[str, Any]) -> Scenario:
     ctrl = _table(
         data,
         "controller",
-        {"name", "model", "mode", "period", "delay_compensation", "gear_compensation", "gains"},
+        CONTROLLER_KEYS,
     )
     name = ctrl.get("name", "anftsmc")
     gains = ctrl.get("gains", {})
@@ -289,6 +297,7 @@ def _from_dict(data: dict[str, Any]) -> Scenario:
             "controller.delay_compensation",
         ),
         gear_compensation=_flag(ctrl, "gear_compensation", "controller"),
+        gear_side_torque=_get_number(ctrl, "gear_side_torque", GEAR_SIDE_TORQUE, "controller"),
         trajectory=trajectory,
         duration=_get_number(sim, "duration", 10.0, "simulation"),
         dt=_get_number(sim, "dt", 1e-3, "simulation"),

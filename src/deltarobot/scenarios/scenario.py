@@ -24,6 +24,9 @@ from .serialise import scenario_to_dict, to_toml
 
 #: the largest sensor seed: the noise generator keeps 32 bits
 MAX_SEED = 2**32 - 1
+#: N m (link side): the default torque over which the gear compensation moves from one
+#: side of the play to the other (``tanh``), a small fraction of the robots' gravity torques
+GEAR_SIDE_TORQUE = 0.05
 
 
 @dataclass(frozen=True)
@@ -95,6 +98,7 @@ class Scenario:
     control_period: float = 1e-3
     delay_compensation: DelayCompensation = DelayCompensation.NONE
     gear_compensation: bool = False
+    gear_side_torque: float = GEAR_SIDE_TORQUE
     shaping: InputShaper | None = None
     duration: float = 10.0
     dt: float = 1e-3
@@ -169,6 +173,10 @@ class Scenario:
                 "encoder; this scenario has no drive (drive.preset = 'ideal'): name a drive "
                 "preset or set gear_compensation = false"
             )
+        side = positive(
+            self.gear_side_torque, "controller.gear_side_torque", unit="N m", error=ScenarioError
+        )
+        object.__setattr__(self, "gear_side_torque", side)
         sampled_only = getattr(self.controller, "sampled_only", False)
         if sampled_only and self.mode is not ControlMode.SAMPLED:
             raise ScenarioError(

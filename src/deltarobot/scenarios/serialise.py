@@ -40,6 +40,7 @@ def scenario_to_dict(sc: Any) -> dict[str, Any]:
         "period": sc.control_period,
         "delay_compensation": sc.delay_compensation.value,
         "gear_compensation": sc.gear_compensation,
+        "gear_side_torque": sc.gear_side_torque,
     }
     if gains is not None and dataclasses.is_dataclass(gains) and not isinstance(gains, type):
         ctrl["gains"] = plain(dataclasses.asdict(gains))

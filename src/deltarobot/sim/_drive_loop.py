@@ -63,6 +63,7 @@ from ._stages import (
 from .records import (
     DIVERGED,
     R_GEAR_COMPENSATION,
+    R_GEAR_SIDE_TORQUE,
     S_COPPER,
     S_CURRENT_SQUARED,
     S_ELECTRICAL,
@@ -74,9 +75,6 @@ from .records import (
 
 #: the stage times of RK4 as fractions of the (sub)step
 STAGE_FRACTION = (0.0, 0.5, 0.5, 1.0)
-#: N m (link side): the torque over which the gear compensation moves from one side of
-#: the play to the other (``tanh``), a small fraction of the robots' gravity torques
-GEAR_SIDE_TORQUE = 0.05
 
 
 @njit_kernel
@@ -197,17 +195,17 @@ def drive_measure(spec, w, ds, k):
         if spec.run[R_GEAR_COMPENSATION] != 0.0:
             # before the first command: the torque the gear holds at the start
             held = w.tau[j] if k > 0 else d[D_EFFICIENCY] * d[D_RATIO] * d[D_KT] * spec.xd0[6 + j]
-            ds.reading[j] -= gear_deflection(d, held)
+            ds.reading[j] -= gear_deflection(d, held, spec.run[R_GEAR_SIDE_TORQUE])
     measure(spec, w, k, ds.reading)
 
 
 @njit_kernel
-def gear_deflection(d, tau):
+def gear_deflection(d, tau, side):
     """The gear's deflection ``q_m - q`` [rad] that the controller expects under its own
     torque command ``tau`` [N m]: the wind-up ``τ/k`` and half the play on the loaded
-    side, ``(b/2) tanh(τ/τ_s)`` with ``τ_s = GEAR_SIDE_TORQUE`` (the side is uncertain
-    near zero torque)."""
-    return tau / d[D_STIFFNESS] + 0.5 * d[D_BACKLASH] * math.tanh(tau / GEAR_SIDE_TORQUE)
+    side, ``(b/2) tanh(τ/τ_s)`` with ``τ_s = side`` [N m] (``gear_side_torque``: over
+    about ``±τ_s`` of zero torque the side is taken as uncertain)."""
+    return tau / d[D_STIFFNESS] + 0.5 * d[D_BACKLASH] * math.tanh(tau / side)
 
 
 @njit_kernel

@@ -48,12 +48,13 @@ RUN = Layout(
     delay                         | –     | measurement delay in control periods
     align                         | –     | 1: reading moved by the reference over the delay
     gear_compensation             | –     | 1: the drive's reading less the expected gear deflection
+    gear_side_torque              | N m   | the compensation's width across the gear's play
     seed                          | –     | seed of the noise generator
     friction[{N_FRICTION_PARAMS}] | –     | the plant's joint friction (zeros: none)
     """,
 )
 (R_PAYLOAD_MASS, R_PAYLOAD_PERIOD, R_PAYLOAD_DUTY, R_PAYLOAD_PHASE, R_NOISE_Q, R_NOISE_DQ,
- R_QUANTUM, R_DELAY, R_ALIGN, R_GEAR_COMPENSATION, R_SEED,
+ R_QUANTUM, R_DELAY, R_ALIGN, R_GEAR_COMPENSATION, R_GEAR_SIDE_TORQUE, R_SEED,
  R_FRICTION) = RUN.indices(*RUN.names)  # fmt: skip
 N_RUN = RUN.size
 

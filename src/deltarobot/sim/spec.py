@@ -153,6 +153,7 @@ def run_settings(scenario: Scenario, timing: Timing) -> FloatArray:
         delay=timing.delay_cycles,
         align=float(scenario.delay_compensation is DelayCompensation.ALIGN),
         gear_compensation=float(scenario.gear_compensation),
+        gear_side_torque=scenario.gear_side_torque,
         seed=sensor.seed,
     )
     if scenario.friction is not None:
