@@ -14,7 +14,9 @@ Run: ``.venv/bin/python benchmarks/bench_learning.py [--iterations N] [--samples
 [--signal measured|link] [--cutoff HZ] [--no-safeguard] [--gear-side-torque N_M]
 [--mujoco]``. The numbers of docs/controllers.md came from ``--samples 300 --mujoco``,
 ``--samples 300 --signal link`` and, with the wide gear compensation,
-``--gear-side-torque 3 --cutoff 18 --no-safeguard --iterations 16 [--signal link]``.
+``--no-judge --samples 300 --gear-side-torque 3 --cutoff 18 --no-safeguard --iterations 16
+[--signal link]`` (the judged rows of the docs are the median and range over trials 6–16
+of ``learn`` with those settings, ``--mujoco``; this prints trial 0 and the last one).
 """
 
 from __future__ import annotations
@@ -63,6 +65,11 @@ def judge(
     """Print trial 0 and the last trial of each scenario, controller, plant and signal;
     ``side``: the gear compensation's side torque [N m] where the scenario has one."""
     print(
+        f"{settings.iterations} iterations, Q at {settings.cutoff_hz:g} Hz, safeguard "
+        f"{'on' if settings.safeguard else 'off'}, gear side torque {side:g} N m (where the "
+        "gear is compensated)"
+    )
+    print(
         f"{'scenario / controller / plant / signal, trial':70s} {'joint':>7s} {'X':>6s} "
         f"{'Y':>6s} {'chat':>7s} {'conv':>6s} {'I_rms':>5s}  targets (joint, XY, chat, "
         "conv, current)"
@@ -71,7 +78,8 @@ def judge(
     for name in SCENARIOS:
         for controller in controllers:
             base = dr.load_scenario(name).with_controller(controller)
-            base = dataclasses.replace(base, gear_side_torque=side)
+            if base.gear_compensation:
+                base = dataclasses.replace(base, gear_side_torque=side)
             rating = base.drive.continuous_current
             for plant in plants:
                 for signal in ("measured", "link"):

@@ -105,6 +105,7 @@ SET: list[tuple[str, tuple[str, ...], str, tuple[str, ...], tuple[str, ...]]] = 
     (TD, (), "controller.delay_compensation", ('"x"',), ()),
     (DR, (), "controller.gear_compensation", ('"yes"',), ()),
     (DC, (), "controller.gear_side_torque", ("0", "-1", "nan", "inf", '"wide"'), ()),
+    (DR, (), "controller.gear_side_torque", ("3",), ("gear_compensation",)),
     (TC, (), "name", ("{ a = 1 }", "5"), ()),
     (TC, (), "description", ("[1]",), ()),
 ]

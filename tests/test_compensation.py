@@ -15,6 +15,7 @@ from deltarobot.scenarios import DelayCompensation, load_scenario, scenario_from
 from deltarobot.scenarios.scenario import GEAR_SIDE_TORQUE
 from deltarobot.sim import simulate
 from deltarobot.sim._drive_loop import gear_deflection
+from deltarobot.studies.batch import Job, run_jobs
 
 HOLD = dr.trajectories.get("circle", radius=1e-9, frequency=1e-6)  # a pose held still
 
@@ -87,9 +88,28 @@ def test_the_options_read_and_write_in_toml():
     again = scenario_from_dict(tomllib.loads(sc.to_toml()), "file")
     assert (again.delay_compensation, again.gear_compensation) == (DelayCompensation.ALIGN, True)
     assert again.gear_side_torque == GEAR_SIDE_TORQUE
+    # the default is not written: files and study definitions from before the key read the same
+    assert "gear_side_torque" not in sc.to_dict()["controller"]
     data["controller"]["gear_side_torque"] = 3.0
     wide = scenario_from_dict(tomllib.loads(scenario_from_dict(data, "file").to_toml()), "file")
     assert wide.gear_side_torque == 3.0
+
+
+def test_the_side_torque_acts_on_every_path():
+    """A wide side torque changes the compensated loop (compiled and batch alike, the batch
+    equal to simulate) and is refused where nothing is compensated."""
+    sc = dataclasses.replace(load_scenario("thesis-circle-drive-compensated"), duration=2.1)
+    narrow, wide = (dataclasses.replace(sc, gear_side_torque=side) for side in (0.05, 3.0))
+    a, b = simulate(narrow), simulate(wide)
+    assert np.max(np.abs(a.q - b.q)) > 1e-5
+    outcomes = run_jobs([Job(0, narrow), Job(1, wide)])
+    for outcome, result in zip(outcomes, (a, b), strict=True):
+        assert outcome.metrics is not None
+        np.testing.assert_allclose(
+            outcome.metrics.rms_joint_error_rad, result.metrics.rms_joint_error_rad, rtol=1e-9
+        )
+    with pytest.raises(ScenarioError, match=r"gear_side_torque = 3 N m shapes the gear comp"):
+        dataclasses.replace(wide, gear_compensation=False)
 
 
 @pytest.mark.parametrize(

@@ -270,6 +270,12 @@ def test_the_command_writes_its_files(tmp_path, capsys):
 DOC_ROWS = {
     "measured, default": ("compensated", "measured", 0.05, LearningSettings(signal="measured")),
     "link, default": ("compensated", "link", 0.05, LearningSettings(signal="link")),
+    "measured, wide": (
+        "compensated, τ_s = 3 N m",
+        "measured, wide",
+        3.0,
+        LearningSettings(signal="measured", cutoff_hz=18.0, safeguard=False),
+    ),
     "link, wide": (
         "compensated, τ_s = 3 N m",
         "link, wide",

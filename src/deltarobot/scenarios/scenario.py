@@ -176,6 +176,12 @@ class Scenario:
         side = positive(
             self.gear_side_torque, "controller.gear_side_torque", unit="N m", error=ScenarioError
         )
+        if side != GEAR_SIDE_TORQUE and not self.gear_compensation:
+            raise ScenarioError(
+                f"controller.gear_side_torque = {side:g} N m shapes the gear compensation, "
+                "which this scenario does not use: set gear_compensation = true, or leave "
+                f"gear_side_torque at its default {GEAR_SIDE_TORQUE:g} N m"
+            )
         object.__setattr__(self, "gear_side_torque", side)
         sampled_only = getattr(self.controller, "sampled_only", False)
         if sampled_only and self.mode is not ControlMode.SAMPLED:

@@ -3,7 +3,8 @@
 The dictionary is what :func:`~deltarobot.scenarios.scenario_from_dict` reads back; every
 field is written as given (``torque_limit`` too: the robot's own limit is applied by
 ``Scenario.effective_torque_limit``, not written into the scenario's). A real drive is
-written with its preset and every field (the ideal one, the default, not at all).
+written with its preset and every field (the ideal one, the default, not at all), the
+gear compensation's side torque only when it is not the default.
 """
 
 from __future__ import annotations
@@ -29,6 +30,11 @@ def plain(value: Any) -> Any:
     return inf_as_text(value)
 
 
+def _default(sc: Any, name: str) -> Any:
+    """The default of the dataclass field ``name`` of ``sc``."""
+    return next(f.default for f in dataclasses.fields(sc) if f.name == name)
+
+
 def scenario_to_dict(sc: Any) -> dict[str, Any]:
     """The TOML dictionary of the :class:`~deltarobot.scenarios.Scenario` ``sc``."""
     robot = plain(dataclasses.asdict(sc.robot))
@@ -40,8 +46,11 @@ def scenario_to_dict(sc: Any) -> dict[str, Any]:
         "period": sc.control_period,
         "delay_compensation": sc.delay_compensation.value,
         "gear_compensation": sc.gear_compensation,
-        "gear_side_torque": sc.gear_side_torque,
     }
+    if sc.gear_side_torque != _default(sc, "gear_side_torque"):
+        # written when changed, so that files and study definitions from before the key
+        # read the same
+        ctrl["gear_side_torque"] = sc.gear_side_torque
     if gains is not None and dataclasses.is_dataclass(gains) and not isinstance(gains, type):
         ctrl["gains"] = plain(dataclasses.asdict(gains))
     out: dict[str, Any] = {

@@ -48,7 +48,7 @@ RUN = Layout(
     delay                         | –     | measurement delay in control periods
     align                         | –     | 1: reading moved by the reference over the delay
     gear_compensation             | –     | 1: the drive's reading less the expected gear deflection
-    gear_side_torque              | N m   | the compensation's width across the gear's play
+    gear_side_torque              | N m   | torque width of the compensation's tanh across the play
     seed                          | –     | seed of the noise generator
     friction[{N_FRICTION_PARAMS}] | –     | the plant's joint friction (zeros: none)
     """,
