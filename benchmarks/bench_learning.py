@@ -7,16 +7,18 @@
 2. Monte Carlo (``--samples``; 0 skips it): the robustness study's samples of
    ``thesis-circle-drive-compensated`` (masses ±20 %, payload 0–0.5 kg, delay 1–2 cycles,
    gear stiffness ±30 %; seed 1, the samples ``deltarobot montecarlo`` draws), each
-   learning on itself on the rigid plant; the 95th percentile and the worst XY RMS before
-   and after (X and Y combined), and the wall time (``--processes`` worker processes).
+   learning on itself on the rigid plant (``--mc-plant mujoco``: on MuJoCo); the 95th
+   percentile and the worst XY RMS before and after (X and Y combined), and the wall
+   time (``--processes`` worker processes).
 
 Run: ``.venv/bin/python benchmarks/bench_learning.py [--iterations N] [--samples N]
 [--signal measured|link] [--cutoff HZ] [--no-safeguard] [--gear-side-torque N_M]
-[--mujoco]``. The numbers of docs/controllers.md came from ``--samples 300 --mujoco``,
-``--samples 300 --signal link`` and, with the wide gear compensation,
-``--no-judge --samples 300 --gear-side-torque 3 --cutoff 18 --no-safeguard --iterations 16
-[--signal link]`` (the judged rows of the docs are the median and range over trials 6–16
-of ``learn`` with those settings, ``--mujoco``; this prints trial 0 and the last one).
+[--mujoco] [--mc-plant rigid|mujoco]``. The numbers of docs/controllers.md came from
+``--samples 300 --mujoco``, ``--samples 300 --signal link`` and, with the wide gear
+compensation, ``--no-judge --samples 300 --gear-side-torque 3 --cutoff 18 --no-safeguard
+--iterations 16 [--signal link] [--mc-plant mujoco]`` (the judged rows of the docs are the
+median and range over trials 6–16 of ``learn`` with those settings, ``--mujoco``; this
+prints trial 0 and the last one).
 """
 
 from __future__ import annotations
@@ -93,17 +95,17 @@ def judge(
                     print(_row(f"{label}, {s.iterations} ({wall:.0f} s)", res.trials[-1], rating))
 
 
-def _one(job: tuple[int, LearningSettings, float]) -> tuple[int, float, float, float]:
-    """Learn on Monte Carlo sample ``index`` (gear side torque ``side`` [N m]): its index,
-    the XY RMS [m] (of X and Y combined, ``hypot``, as ``deltarobot montecarlo`` reports
-    it) before and after, and the joint RMS [rad] after."""
-    index, settings, side = job
+def _one(job: tuple[int, LearningSettings, float, str]) -> tuple[int, float, float, float]:
+    """Learn on Monte Carlo sample ``index`` (gear side torque ``side`` [N m]) on ``plant``:
+    its index, the XY RMS [m] (of X and Y combined, ``hypot``, as ``deltarobot
+    montecarlo`` reports it) before and after, and the joint RMS [rad] after."""
+    index, settings, side, plant = job
     base = dr.load_scenario("thesis-circle-drive-compensated")
     base = dataclasses.replace(base, gear_side_torque=side)
     scenario = sample(base, parse_vary(VARY), 1, index).scenario
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ResultWarning)
-        res = learn(scenario, settings)
+        res = learn(scenario, settings, plant=plant)
     first, last = res.trials[0], res.trials[-1]
     return (
         index,
@@ -113,10 +115,10 @@ def _one(job: tuple[int, LearningSettings, float]) -> tuple[int, float, float, f
     )
 
 
-def montecarlo(n: int, settings: LearningSettings, side: float, processes: int) -> None:
+def montecarlo(n: int, settings: LearningSettings, side: float, plant: str, processes: int) -> None:
     """Print the percentiles of the XY RMS before and after learning over ``n`` samples."""
     start = time.perf_counter()
-    jobs = [(i, settings, side) for i in range(n)]
+    jobs = [(i, settings, side, plant) for i in range(n)]
     with multiprocessing.get_context("spawn").Pool(processes) as pool:
         rows = sorted(pool.map(_one, jobs))
     wall = time.perf_counter() - start
@@ -125,7 +127,7 @@ def montecarlo(n: int, settings: LearningSettings, side: float, processes: int) 
         f"\nMonte Carlo, {n} samples of thesis-circle-drive-compensated ({', '.join(VARY)}; "
         f"seed 1), {settings.iterations} iterations each on the {settings.signal} signal "
         f"(Q at {settings.cutoff_hz:g} Hz, safeguard {'on' if settings.safeguard else 'off'}, "
-        f"gear side torque {side:g} N m), rigid plant: {wall:.0f} s wall on {processes} "
+        f"gear side torque {side:g} N m), {plant} plant: {wall:.0f} s wall on {processes} "
         "processes"
     )
     print(f"{'XY RMS [mm]':24s} {'median':>8s} {'p95':>8s} {'worst':>8s}")
@@ -156,6 +158,9 @@ def main() -> None:
     )
     p.add_argument("--processes", type=int, default=2)
     p.add_argument("--mujoco", action="store_true", help="judge on the MuJoCo plant too")
+    p.add_argument(
+        "--mc-plant", choices=("rigid", "mujoco"), default="rigid", help="the Monte Carlo's plant"
+    )
     p.add_argument("--no-judge", action="store_true", help="the Monte Carlo study only")
     args = p.parse_args()
     settings = LearningSettings(
@@ -171,7 +176,7 @@ def main() -> None:
             warnings.simplefilter("ignore", ResultWarning)
             judge(args.controllers.split(","), plants, settings, side)
     if args.samples:
-        montecarlo(args.samples, settings, side, args.processes)
+        montecarlo(args.samples, settings, side, args.mc_plant, args.processes)
 
 
 if __name__ == "__main__":
