@@ -259,3 +259,12 @@ def test_python_dash_m_deltarobot():
     )
     assert out.returncode == 0, out.stderr
     assert "usage: deltarobot" in out.stdout and "montecarlo" in out.stdout
+
+
+def test_help_keeps_hyphenated_words_whole(monkeypatch):
+    """No command's help breaks a flag or a name at its hyphen (``--no-`` / ``safeguard``)."""
+    monkeypatch.setenv("COLUMNS", "80")
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    for name, parser in sub.choices.items():
+        broken = [line for line in parser.format_help().splitlines() if line.endswith("-")]
+        assert not broken, f"deltarobot {name} --help breaks a word at a hyphen: {broken}"

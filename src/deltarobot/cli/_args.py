@@ -12,11 +12,26 @@ import argparse
 import inspect
 import math
 import sys
+import textwrap
 from collections.abc import Callable
 from typing import Any
 
 from .. import _validate, presets
 from ..metrics import T_STEADY
+
+
+class HelpFormatter(argparse.HelpFormatter):
+    """argparse's help reflowed without breaking at hyphens: ``--no-safeguard`` and
+    ``thesis-circle-drive`` stay whole on one line."""
+
+    def _split_lines(self, text: str, width: int) -> list[str]:
+        return textwrap.wrap(" ".join(text.split()), width, break_on_hyphens=False)
+
+    def _fill_text(self, text: str, width: int, indent: str) -> str:
+        return textwrap.fill(
+            " ".join(text.split()), width, initial_indent=indent, subsequent_indent=indent,
+            break_on_hyphens=False,
+        )  # fmt: skip
 
 
 def add_command(
@@ -30,7 +45,10 @@ def add_command(
     """
     summary, _, description = inspect.cleandoc(func.__doc__ or "").partition("\n\n")
     parser = sub.add_parser(
-        name, help=" ".join(summary.split()), description=" ".join(description.split()) or None
+        name,
+        help=" ".join(summary.split()),
+        description=" ".join(description.split()) or None,
+        formatter_class=HelpFormatter,
     )
     parser.set_defaults(func=func, **defaults)
     return parser

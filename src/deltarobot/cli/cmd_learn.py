@@ -39,7 +39,10 @@ def _learn(args: argparse.Namespace) -> int:
     learning"). Writes learning.csv (one row per trial), correction.csv (the learnt
     correction at the control samples), learning.png and, of the run with the learnt
     correction, what `deltarobot run` writes, into --out. A folder that holds a run
-    already is refused unless --overwrite.
+    already is refused unless --overwrite. Learning on the link of a scenario with gear
+    compensation goes further with the compensation widened: --set
+    controller.gear_side_torque=3 --signal link --cutoff 18 --no-safeguard --iterations 16
+    (docs/controllers.md, "Why the light robots stall").
     """
     from ..report import outputs
     from ..report.learning_figures import save_learning_figure
