@@ -162,7 +162,9 @@ def reproduce(
         "delayed measurement and taking the gear's expected deflection off the motor "
         "encoder's reading, and the controllers beyond the thesis with their sets tuned on "
         "the drive (docs/controllers.md: the tuning, the fronts, the Monte Carlo study and "
-        "why the targets of 0.1 mrad and 0.05 mm are out of this drive's reach). "
+        "why the targets of 0.1 mrad and 0.05 mm are out of feedback's reach on this drive; "
+        'its "Iterative learning" reaches them by learning over repeated circles on a '
+        "link-side signal, `deltarobot learn`). "
         "Super-twisting and TV-NFTSMC are at their best without the notch, whose phase lag "
         "their loops bear worse (13.4 and 39.8 mrad with delay and gear compensation alone, "
         "docs/controllers.md).",
