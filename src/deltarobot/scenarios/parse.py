@@ -13,7 +13,7 @@ docs/scenarios.md and the built-in files for examples):
                    "lumped-frozen" | "rigid"; mode = "continuous" | "sampled";
                    period [s]; delay_compensation = "none" | "align";
                    gear_compensation = true | false (with a drive); gear_side_torque
-                   [N m] (the compensation's width across the play);
+                   [N m] (torque width of that compensation's tanh, needs it on);
                    [controller.gains] overrides fields of the gain set
     [trajectory]   name = one of deltarobot.trajectories.NAMES; other keys are its fields
     [disturbance]  thesis_scale (factor on §5.8's τ_d, 0 for none); phase_offset, 3 rows
