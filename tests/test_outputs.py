@@ -166,8 +166,29 @@ def test_sigterm_during_animate_cleans_up(saved, tmp_path):
         if proc.poll() is None:
             os.kill(proc.pid, signal.SIGKILL)
             proc.wait()
-    assert proc.returncode == 128 + signal.SIGTERM
+    assert proc.returncode == 128 + signal.SIGTERM, proc.stderr.read().decode()
     assert not out.exists() and not part.exists()
+
+
+def test_sigterm_ends_the_block_in_exit_143_through_a_library_that_mangles_it():
+    """Once SIGTERM came, the block ends in SystemExit(143) even where code it ran through
+    turned the exit into an error of its own; without one, errors pass unchanged."""
+    before = signal.getsignal(signal.SIGTERM)
+
+    def library_call():
+        try:
+            os.kill(os.getpid(), signal.SIGTERM)  # this process only
+            time.sleep(5)  # the handler raises at the next bytecode
+        except SystemExit as exc:
+            raise RuntimeError("the library's own error") from exc
+
+    with pytest.raises(SystemExit) as info, outputs.sigterm_as_exit():
+        library_call()
+    assert info.value.code == 128 + signal.SIGTERM
+    assert isinstance(info.value.__cause__, RuntimeError)
+    with pytest.raises(ValueError, match="plain"), outputs.sigterm_as_exit():
+        raise ValueError("plain")
+    assert signal.getsignal(signal.SIGTERM) is before
 
 
 # --- the output folder: checked first, never silently replaced ----------------------------

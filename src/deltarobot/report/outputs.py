@@ -176,16 +176,24 @@ def write_failed(exc: OSError, folder: str | Path, subfolders: Iterable[str] = (
 @contextlib.contextmanager
 def sigterm_as_exit() -> Iterator[None]:
     """While the block runs, SIGTERM raises ``SystemExit(143)`` (as Ctrl-C raises
-    ``KeyboardInterrupt``): the writes in progress remove their temporaries."""
+    ``KeyboardInterrupt``): the writes in progress remove their temporaries. The block ends
+    in ``SystemExit(143)`` once SIGTERM came, also where a library it ran through turned the
+    exit into an error of its own (that error is its ``__cause__``)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
+    received: list[int] = []
 
     def handler(signum: int, frame: FrameType | None) -> None:
+        received.append(signum)
         raise SystemExit(128 + signum)
 
     previous = signal.signal(signal.SIGTERM, handler)
     try:
         yield
+    except Exception as exc:
+        if received:
+            raise SystemExit(128 + received[0]) from exc
+        raise
     finally:
         signal.signal(signal.SIGTERM, previous)
