@@ -35,3 +35,31 @@ def test_every_study_figure_is_a_figure_and_writes_nothing(tmp_path, monkeypatch
     assert len([ax for ax in figures["histograms"].axes if ax.get_visible()]) == 2
     path = F.save(figures["pareto"], tmp_path / "f" / "pareto.png")
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def _panels_fit(fig):
+    """Whether every visible panel, with its tick and axis labels and title, lies inside
+    the figure and clear of the others (pixel boxes after a draw)."""
+    renderer = fig.canvas.get_renderer()
+    fig.draw(renderer)
+    boxes = [ax.get_tightbbox(renderer) for ax in fig.axes if ax.get_visible()]
+    page = fig.bbox
+    inside = all(
+        b.x0 >= page.x0 and b.y0 >= page.y0 and b.x1 <= page.x1 and b.y1 <= page.y1 for b in boxes
+    )
+    apart = all(not a.overlaps(b) for i, a in enumerate(boxes) for b in boxes[i + 1 :])
+    return inside and apart
+
+
+def test_fixed_layout_of_the_monte_carlo_figures_keeps_labels_inside_and_apart():
+    """Histograms and box plots are laid out by fixed margins, not tight layout: their
+    labels (long tick values included) must still fit, and a squeezed grid must not."""
+    rng = np.random.default_rng(1)
+    cols = ["rms_xyz_error_m_x", "convergence_time_s", "control_energy_J", "rms_torque_Nm_1"]
+    rows = [{"status": "ok", **{c: float(v) for c in cols}} for v in rng.uniform(3e-5, 3.4e-5, 200)]
+    hist = F.histograms(rows, cols, title="Monte Carlo, 200 runs")
+    box = F.boxplots(rows, {"end-effector RMS error": ["rms_xyz_error_m_x"], "energy": cols[2:3]})
+    assert _panels_fit(hist)
+    assert _panels_fit(box)
+    hist.subplots_adjust(wspace=0.0, left=0.0)  # the check can fail
+    assert not _panels_fit(hist)

@@ -18,6 +18,7 @@ import matplotlib.colors
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 from numpy.typing import ArrayLike
 
 from ..run_folder import save_figure
@@ -73,6 +74,37 @@ def _figure(**subplots: Any) -> tuple[Figure, Any]:
     return fig, fig.subplots(**subplots)
 
 
+#: margins [in] of a panel of :func:`_panel_grid`: room for its tick labels and axis
+#: label on the left and below, for its title above, and a gap on the right
+_PANEL_MARGINS = {"left": 0.75, "bottom": 0.55, "top": 0.35, "right": 0.2}
+#: extra room [in] above the panels for the figure's title and legend row
+_HEADER = 0.35
+
+
+def _panel_grid(
+    nrows: int, ncols: int, panel: tuple[float, float], header: bool
+) -> tuple[Figure, Any]:
+    """A figure of ``nrows × ncols`` panels of ``panel`` = (width, height) [in] each,
+    laid out by fixed margins (:data:`_PANEL_MARGINS`) instead of matplotlib's tight
+    layout, which draws the figure an extra time to measure it: for the study figures,
+    whose labels have a known size, that halves the cost of saving them."""
+    m = _PANEL_MARGINS
+    width, height = panel[0] * ncols, panel[1] * nrows + (_HEADER if header else 0.0)
+    fig = Figure(figsize=(width, height))
+    FigureCanvasAgg(fig)
+    inner_w = panel[0] - m["left"] - m["right"]
+    inner_h = panel[1] - m["bottom"] - m["top"]
+    fig.subplots_adjust(
+        left=m["left"] / width,
+        right=1.0 - m["right"] / width,
+        bottom=m["bottom"] / height,
+        top=1.0 - (m["top"] + (_HEADER if header else 0.0)) / height,
+        wspace=(m["left"] + m["right"]) / inner_w,
+        hspace=(m["bottom"] + m["top"]) / inner_h,
+    )
+    return fig, fig.subplots(nrows=nrows, ncols=ncols, squeeze=False)
+
+
 def save(fig: Figure, path: Path) -> Path:
     """Write a figure of this module to ``path`` (PNG at 110 dpi), atomically."""
     path = Path(path)
@@ -105,15 +137,15 @@ def histograms(
 ) -> Figure:
     """One histogram per metric column over the finished runs, with p95 and worst marked."""
     nr, nc = _grid(len(columns))
-    fig, axes = _figure(nrows=nr, ncols=nc, figsize=(4.2 * nc, 3.0 * nr), squeeze=False)
+    fig, axes = _panel_grid(nr, nc, (4.2, 3.0), header=True)
     for ax, col in zip(axes.flat, columns, strict=False):
         scale, name = unit(col)
         v = _values(rows, col) * scale
         if v.size:
-            ax.hist(v, bins=min(40, max(5, int(math.sqrt(v.size)) + 1)), color="C0", alpha=0.8)
-            ax.axvline(np.percentile(v, 95), color="C1", ls="--", lw=1, label="p95")
-            ax.axvline(v.max(), color="C3", lw=1, label="worst")
-            ax.legend(fontsize=7)
+            bins = min(40, max(5, int(math.sqrt(v.size)) + 1))
+            ax.hist(v, bins=bins, color="C0", alpha=0.8, histtype="stepfilled")
+            ax.axvline(np.percentile(v, 95), color="C1", ls="--", lw=1)
+            ax.axvline(v.max(), color="C3", lw=1)
         else:
             ax.text(0.5, 0.5, "no finite values", ha="center", transform=ax.transAxes)
         ax.set_xlabel(f"{label(col)} [{name}]" if name else col, fontsize=8)
@@ -121,15 +153,18 @@ def histograms(
         ax.grid(alpha=0.3)
     for ax in list(axes.flat)[len(columns) :]:
         ax.set_visible(False)
+    # one legend for every panel, in the header row, instead of one per panel
+    marks = [Line2D([], [], color="C1", ls="--", lw=1), Line2D([], [], color="C3", lw=1)]
+    fig.legend(marks, ["p95", "worst"], loc="upper right", ncols=2, fontsize=8, frameon=False)
     if title:
-        fig.suptitle(title)
+        fig.suptitle(title, x=0.02, ha="left")
     return fig
 
 
 def boxplots(rows: Sequence[Mapping[str, Any]], groups: Mapping[str, Sequence[str]]) -> Figure:
     """Box plots (whiskers 5-95 %, worst as a dot) of groups of columns (e.g. per joint)."""
     nr, nc = _grid(len(groups))
-    fig, axes = _figure(nrows=nr, ncols=nc, figsize=(4.2 * nc, 3.2 * nr), squeeze=False)
+    fig, axes = _panel_grid(nr, nc, (4.2, 3.2), header=False)
     for ax, (group, cols) in zip(axes.flat, groups.items(), strict=False):
         scale, name = unit(cols[0])
         data = [_values(rows, c) * scale for c in cols]
