@@ -8,7 +8,7 @@ continuous control) for
 * one run per batch: :func:`deltarobot.studies.run_jobs` on one job at a time (the
   reference computed once and shared, one core);
 * the batch engine: :func:`deltarobot.studies.run_chunk` over a Monte Carlo plan in
-  chunks of ``--chunk`` runs (sampling, ``run_batch`` on all cores, metrics per run);
+  chunks of ``--chunk`` runs (sampling, a run per thread on all cores, metrics per run);
 * the whole study: :func:`deltarobot.studies.run_montecarlo` into a temporary folder
   (CSV appended and fsync-ed per chunk, summary; no figures).
 

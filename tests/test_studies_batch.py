@@ -2,17 +2,21 @@
 
 import dataclasses
 import math
+import time
 import tomllib
 
+import numba
 import numpy as np
 import pytest
 
 import deltarobot as dr
 from deltarobot.scenarios import load_scenario
 from deltarobot.sim import simulate
+from deltarobot.sim.records import MetricGrid, new_summaries
 from deltarobot.sim.spec import disturbance_table, half_step_reference
 from deltarobot.studies import Job, StudyError, parse_vary, run_jobs, sample
-from deltarobot.studies.batch import batch_spec
+from deltarobot.studies import batch as B
+from deltarobot.studies.batch import batch_specs
 from deltarobot.studies.runner import METRIC_COLUMNS, metric_values
 
 
@@ -49,15 +53,15 @@ def test_initial_error_and_phase_offsets_enter_the_loop_inputs():
     specs = parse_vary(["initial_error=0.01", "disturbance_phase=pi"])
     samples = [sample(base, specs, 3, i) for i in range(2)]
     jobs = [Job(s.index, s.scenario) for s in samples]
-    bi = batch_spec(jobs)
+    loop_specs = batch_specs(jobs)
     q0 = half_step_reference(base).q[0]
     table = disturbance_table(base)
-    for i, s in enumerate(samples):
-        np.testing.assert_array_equal(bi.x0[i, :3], q0 + np.array(s.scenario.initial_error))
-        np.testing.assert_array_equal(bi.x0[i, 3:6], 0.0)
+    for spec, s in zip(loop_specs, samples, strict=True):
+        np.testing.assert_array_equal(spec.x0[:3], q0 + np.array(s.scenario.initial_error))
+        np.testing.assert_array_equal(spec.x0[3:6], 0.0)
         offset = np.array(s.scenario.disturbance_phase)
-        np.testing.assert_array_equal(bi.dist[i, :, :, 2], table[:, :, 2] + offset)
-        np.testing.assert_array_equal(bi.dist[i, :, :, :2], table[:, :, :2])
+        np.testing.assert_array_equal(spec.dist[:, :, 2], table[:, :, 2] + offset)
+        np.testing.assert_array_equal(spec.dist[:, :, :2], table[:, :, :2])
     # an initial error shows in the run: starting 0.02 rad off (> the 5e-3 rad tolerance),
     # it cannot have converged at t = 0
     off_path = dataclasses.replace(base, initial_error=(0.02, -0.02, 0.02))
@@ -72,7 +76,7 @@ def test_initial_error_and_phase_offsets_enter_the_loop_inputs():
     _assert_same_metrics(simulate(saved).metrics, run_jobs([jobs[1]])[0].metrics)
 
 
-def test_disturbance_tables_of_different_size_are_padded():
+def test_runs_with_disturbance_tables_of_different_size_share_a_batch():
     base = dataclasses.replace(load_scenario("thesis-circle"), duration=2.5)
     quiet = dataclasses.replace(base, disturbance=None)  # K = 1 table of zeros
     a, b = run_jobs([Job(0, base), Job(1, quiet)])
@@ -103,3 +107,40 @@ def test_runs_of_one_batch_must_share_the_shared_settings():
         with pytest.raises(StudyError, match=r"fewer than two samples in the metrics' steady"):
             run_jobs([Job(0, dataclasses.replace(base, duration=short))])
     assert run_jobs([Job(0, dataclasses.replace(base, duration=2.001))])[0].ok
+
+
+def test_a_batch_on_threads_equals_the_same_batch_on_one_thread():
+    """Runs on numba's threads (noise drawn from each thread's generator, seeded per run)
+    give bit for bit what the same runs give one after another."""
+    base = dataclasses.replace(load_scenario("thesis-circle-digital"), duration=2.5)
+    vary = parse_vary(["mass_scale=0.3", "noise_q=1e-4", "noise_dq=1e-3"])
+    jobs = [Job(i, sample(base, vary, 5, i).scenario) for i in range(6)]
+    threads = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        alone = run_jobs(jobs)
+    finally:
+        numba.set_num_threads(threads)
+    side_by_side = run_jobs(jobs)
+    for a, b in zip(alone, side_by_side, strict=True):
+        assert metric_values(a.metrics) == metric_values(b.metrics)
+
+
+def test_an_interrupted_batch_drops_its_queued_runs_and_raises():
+    """An interrupt in one run reaches the caller; the runs still queued never start."""
+    base = dataclasses.replace(load_scenario("thesis-circle"), duration=2.5)
+    specs = B.batch_specs([Job(i, base) for i in range(40)])
+    started = []
+
+    def kernel(spec, out):  # a stand-in loop of 50 ms a run: the second one is interrupted
+        started.append(spec)
+        if len(started) == 2:
+            raise KeyboardInterrupt
+        time.sleep(0.05)
+        return 1, 0  # a kinematics status: summarise keeps no metrics
+
+    sums = new_summaries(len(specs), specs[0].nz)
+    grid = MetricGrid(np.zeros(2), np.zeros((2, 3)), 2.0, 5e-3)
+    with pytest.raises(KeyboardInterrupt):
+        B._run_all(kernel, specs, grid, sums, None, False)
+    assert len(started) < len(specs) // 2  # 40 runs of 50 ms on <= 2 threads: >= 1 s

@@ -34,11 +34,11 @@ def is_first_call(kernel: Any) -> bool:
 
 
 @contextlib.contextmanager
-def first_call(kernel: Any) -> Iterator[None]:
-    """Run the block (which calls ``kernel``); if this is ``kernel``'s first call and it
-    lasts more than :data:`NOTICE_AFTER_S`, print :data:`NOTICE` on stderr, and the time
-    when it ends, and add that time to :func:`compile_seconds`."""
-    if not is_first_call(kernel):
+def first_call(*kernels: Any) -> Iterator[None]:
+    """Run the block (which calls ``kernels``); if this is the first call of any of them
+    and it lasts more than :data:`NOTICE_AFTER_S`, print :data:`NOTICE` on stderr, and the
+    time when it ends, and add that time to :func:`compile_seconds`."""
+    if not any(is_first_call(kernel) for kernel in kernels):
         yield
         return
     shown = threading.Event()

@@ -3,8 +3,9 @@
 Each kernel takes the run's :class:`~deltarobot.sim.records.LoopSpec` and its
 :class:`~deltarobot.sim.records.Scratch`; the paths differ only in what they drive:
 
-* :func:`run_one` / :func:`run_batch`: the whole loop in one kernel (built-in
-  controller, analytic plant), a batch in parallel over its runs;
+* :func:`run_one`: the whole loop in one kernel (built-in controller, analytic plant);
+  a batch (``deltarobot.studies.batch``) calls it, or ``_drive_loop.run_drive``, once
+  per run on as many threads as numba has, and :func:`summarise` after each run;
 * the generic path (:mod:`deltarobot.sim._generic`) calls :func:`measure`,
   :func:`plant_acceleration` and the kinematics from Python around a Python controller;
 * the stepping path (:mod:`deltarobot.sim._stepping`) calls :func:`measure` and
@@ -33,7 +34,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from .._jit import njit, njit_kernel, njit_parallel, prange
+from .._jit import njit, njit_kernel
 from .._kinematics_kernels import kinematic_state
 from .._metric_kernels import metric_vector
 from ._drive_loop import run_drive
@@ -46,7 +47,7 @@ from ._stages import (
     plant_acceleration,
     seed_noise,
 )
-from .records import DIVERGED, LoopSpec, Outputs, has_drive, new_outputs, new_scratch
+from .records import DIVERGED, LoopSpec, has_drive, new_scratch
 
 
 @njit
@@ -143,21 +144,11 @@ def _torque_mode_loop(spec, w, out):
 
 
 @njit
-def run_of(batch, b):
-    """Run ``b`` of a batch record: its own row of every per-run field."""
-    return LoopSpec(
-        batch.geom, batch.plant_params[b], batch.model_params[b], batch.frozen, batch.fixed,
-        batch.kind, batch.gains[b], batch.nz, batch.torque_limit, batch.run[b], batch.dist[b],
-        batch.x0[b], batch.h, batch.n_steps, batch.sampled, batch.ratio, batch.q_ref,
-        batch.dq_ref, batch.ddq_ref, batch.drive[b], batch.xd0[b], batch.substeps,
-    )  # fmt: skip
-
-
-@njit
 def summarise(spec, out, grid, sums, b, status, last_step):
     """Row ``b`` of ``sums`` (:class:`Summaries`) from one run's ``out``: its status, the
     state at its last good step, the drive's statistics and end currents, and, when it
-    finished, its metric vector (``grid``: :class:`MetricGrid`)."""
+    finished, its metric vector (``grid``: :class:`MetricGrid`). It releases the GIL, as
+    the loops do, so that a batch's threads run it side by side."""
     sums.status[b] = status
     sums.last_step[b] = last_step
     sums.x_last[b, :] = out.x[min(last_step, spec.n_steps)]
@@ -169,41 +160,6 @@ def summarise(spec, out, grid, sums, b, status, last_step):
             grid.t, out.x[:, 0:3], spec.q_ref[::2], out.x[:, 3:6], out.tau, out.p, grid.p_ref,
             grid.t_steady, grid.tol, sums.metrics[b],
         )  # fmt: skip
-
-
-@njit
-def outputs_of(series, b, spec, drive):
-    """Run ``b``'s outputs: its rows of ``series`` when the batch keeps its series (a run
-    axis as long as the batch), else a zeroed buffer of its own."""
-    if series.x.shape[0] > b:
-        return Outputs(
-            series.x[b], series.tau[b], series.s[b], series.p[b], series.i[b], series.u[b],
-            series.qm[b], series.stats[b],
-        )  # fmt: skip
-    return new_outputs(spec.n_steps, spec.nz, drive)
-
-
-@njit_parallel
-def run_batch(batch, grid, sums, series):
-    """:func:`run_one` for every run of ``batch`` (per-run fields with a leading run axis,
-    see ``records.PER_RUN``), in parallel: each run into its rows of ``series``
-    (:class:`Outputs` with a run axis) or, when ``series`` has none (run axis 0), into a
-    buffer of its own that is freed after its :func:`summarise` into ``sums``."""
-    for b in prange(batch.x0.shape[0]):
-        spec = run_of(batch, b)
-        out = outputs_of(series, b, spec, False)
-        status, last_step = run_one(spec, out)
-        summarise(spec, out, grid, sums, b, status, last_step)
-
-
-@njit_parallel
-def run_batch_drive(batch, grid, sums, series):
-    """:func:`run_batch` for a batch with the drive chain (``run_drive``)."""
-    for b in prange(batch.x0.shape[0]):
-        spec = run_of(batch, b)
-        out = outputs_of(series, b, spec, True)
-        status, last_step = run_drive(spec, out)
-        summarise(spec, out, grid, sums, b, status, last_step)
 
 
 def loop_kernel(spec: LoopSpec) -> Any:

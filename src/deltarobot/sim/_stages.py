@@ -72,7 +72,7 @@ def finite_state(x):
 @njit
 def seed_noise(spec):
     """Seed the sensor noise of the run (numba's generator is per thread, so this is
-    reproducible inside ``prange``); a run without noise draws nothing."""
+    reproducible on a batch's threads); a run without noise draws nothing."""
     run = spec.run
     if run[R_NOISE_Q] > 0.0 or run[R_NOISE_DQ] > 0.0:
         np.random.seed(int(run[R_SEED]))  # noqa: NPY002

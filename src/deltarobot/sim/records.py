@@ -108,10 +108,6 @@ class LoopSpec(NamedTuple):
     substeps: int
 
 
-#: the fields that carry a run axis in a batch; the others are shared by its runs
-PER_RUN = ("plant_params", "model_params", "gains", "run", "dist", "x0", "drive", "xd0")
-
-
 #: the columns of ``Outputs.stats`` (per joint): the drive's peak current [A] and its
 #: integrals ∫ i² [A² s], electrical, copper and shaft energy [J]
 S_PEAK_CURRENT, S_CURRENT_SQUARED, S_ELECTRICAL, S_COPPER, S_SHAFT = 0, 1, 2, 3, 4
@@ -122,8 +118,8 @@ class Outputs(NamedTuple):
     """The logged series of one run (rows past a failure are left untouched).
 
     x : (N + 1, 6 + nz) ``[q, q̇, z]``; tau : (N + 1, 3) torque [N m]; s : (N + 1, 3)
-    sliding variable; p : (N + 1, 3) platform position [m]. In a batch each has a
-    leading run axis.
+    sliding variable; p : (N + 1, 3) platform position [m]. In a batch that keeps its
+    series each has a leading run axis (:func:`batch_outputs`).
     """
 
     x: FloatArray
@@ -154,9 +150,9 @@ def new_outputs(n_steps, nz, drive=False):
 
 
 def batch_outputs(n_steps: int, nz: int, batch: int, drive: bool) -> Outputs:
-    """Zeroed :class:`Outputs` of ``batch`` runs (a leading run axis; ``batch`` 0: a batch
-    that keeps no series)."""
-    one = new_outputs(n_steps, nz, drive) if batch else new_outputs(0, 0, False)
+    """Zeroed :class:`Outputs` of ``batch`` runs with a leading run axis (a batch that
+    keeps its series)."""
+    one = new_outputs(n_steps, nz, drive)
     return Outputs(*(np.zeros((batch, *a.shape)) for a in one))
 
 
@@ -201,7 +197,7 @@ def new_summaries(batch: int, nz: int) -> Summaries:
 
 
 def has_drive(spec: LoopSpec) -> bool:
-    """Whether ``spec`` (one run or a batch) has the drive chain in the loop."""
+    """Whether ``spec`` has the drive chain in the loop."""
     return bool(np.any(np.asarray(spec.drive)[..., D_ACTIVE] != 0.0))
 
 

@@ -6,17 +6,15 @@ as one argument (model / data, as Pinocchio splits them: the work arrays are the
 :class:`~deltarobot.sim.records.Scratch`). It is the only reader of the scenario's
 time grid (:attr:`Scenario.timing`), effective torque limit and control mode, and
 :func:`loop_path` the only place that says
-which path runs a scenario. A batch is the same record with a leading run axis on the
-per-run fields (:data:`PER_RUN`), built by :func:`stack_specs`.
+which path runs a scenario. A batch (``deltarobot.studies.batch``) is one such record per
+run, on one shared reference.
 """
 
 from __future__ import annotations
 
 import functools
 import math
-from collections.abc import Sequence
 from enum import Enum
-from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -39,7 +37,7 @@ from ..shaping import Shaped
 from ..timing import Timing
 from ..trajectories import Trajectory
 from . import records as R
-from .records import PER_RUN, LoopSpec
+from .records import LoopSpec
 
 FloatArray = NDArray[np.float64]
 
@@ -256,37 +254,6 @@ def build_spec(scenario: Scenario, reference: JointReference | None = None) -> L
         ref.q, ref.dq, ref.ddq,  # the reference on the half-step grid
         drive, xd0, substeps,  # the drive chain
     )  # fmt: skip
-
-
-def stack_specs(specs: Sequence[LoopSpec]) -> LoopSpec:
-    """One batch record: the :data:`PER_RUN` fields stacked on a leading run axis (the
-    disturbance tables padded with zero amplitudes to the largest K), the others shared.
-
-    Raises
-    ------
-    ValueError
-        No specs, or specs that differ in a shared field.
-    """
-    if not specs:
-        raise ValueError("a batch needs at least one run")
-    first = specs[0]
-    for i, spec in enumerate(specs[1:], start=1):
-        for name in LoopSpec._fields:
-            if name in PER_RUN:
-                continue
-            a, b = getattr(first, name), getattr(spec, name)
-            same = np.array_equal(a, b) if isinstance(a, np.ndarray) else a == b
-            if not same:
-                raise ValueError(f"run {i}: {name} differs from run 0's; a batch shares it")
-    k_max = max(s.dist.shape[1] for s in specs)
-    dist = np.zeros((len(specs), 3, k_max, 3))
-    for i, s in enumerate(specs):
-        dist[i, :, : s.dist.shape[1], :] = s.dist
-    stacked: dict[str, Any] = {
-        n: np.stack([getattr(s, n) for s in specs]) for n in PER_RUN if n != "dist"
-    }
-    stacked["dist"] = dist
-    return first._replace(**stacked)
 
 
 _STATUS_TEXT = {

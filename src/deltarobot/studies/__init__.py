@@ -1,7 +1,7 @@
 """Robustness studies at scale: Monte Carlo, gain sweeps, tuning, Pareto fronts.
 
-Every study runs its closed loops on the batch engine (:mod:`.batch`: chunks of the
-compiled ``run_batch``, in parallel over all cores), writes one row per run to
+Every study runs its closed loops on the batch engine (:mod:`.batch`: chunks of runs of
+the compiled loop ``simulate`` uses, one per thread over all cores), writes one row per run to
 ``results.csv`` as chunks finish (resumable, see :mod:`.store`), and can run its chunks
 on a Ray cluster (:mod:`.backends`) with the same results for the same seed.
 

@@ -5,8 +5,8 @@ rows **in the order of the chunks**, so the results file is the same whatever th
 backend. The plan fixes every run's inputs from ``(study seed, index)`` alone, so a
 Ray run gives the same numbers as a local one.
 
-* :class:`LocalBackend`: each chunk is one ``run_batch`` call here, in parallel over
-  this machine's cores (numba threads).
+* :class:`LocalBackend`: each chunk runs here, a run per thread over this machine's
+  cores (numba's thread count).
 * :class:`RayBackend`: each chunk is a Ray task (one CPU, numba limited to one thread
   in it), on an existing cluster (``address="auto"``, ``"ray://host:10001"``) or a
   local one started for the study; it counts the chunks each node ran

@@ -1,21 +1,22 @@
 """The batch engine: many closed loops at once on the compiled path, metrics per run.
 
-:func:`run_jobs` turns a list of :class:`Job` (one scenario each) into the batch record
-of :func:`deltarobot.sim._compiled.run_batch`, which runs them in parallel over
-all cores (``numba.prange``) and computes each run's metrics in the same kernel right after
-the run (the compiled pass :func:`deltarobot.metrics.compute` makes); a run's series live
-in a buffer of its thread and are dropped, so a study keeps no time series and its memory
-is one run's series per thread, unless it asks to keep them (``keep_series``).
-
-Each run's specification comes from :func:`deltarobot.sim.spec.build_spec`, the same
-function :func:`deltarobot.simulate` uses, so a batch run gives what ``simulate`` gives
-for the same scenario (tests check it).
+:func:`run_jobs` builds each :class:`Job`'s loop specification with
+:func:`deltarobot.sim.spec.build_spec`, the function :func:`deltarobot.simulate` uses, and
+calls the same compiled loop ``simulate`` calls (``run_one``, or ``run_drive`` with a
+drive chain) once per run on as many threads as numba has (``NUMBA_NUM_THREADS``; the
+kernels release the GIL), then the compiled pass of :func:`deltarobot.metrics.compute`
+right after each run (``summarise``). A batch therefore gives what ``simulate`` gives for
+the same scenario (tests check it) and needs no kernel of its own to compile. A run's
+series live in a buffer of its own and are dropped after its metrics, so a study keeps no
+time series and its memory is one run's series per thread, unless it asks to keep them
+(``keep_series``).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
@@ -24,20 +25,29 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import metrics as _metrics
-from .._compiling import first_call
+from .._compiling import first_call, is_first_call
 from ..budget import check_memory, run_bytes
 from ..control import CompiledController
 from ..metrics import Metrics
 from ..scenarios import PlantKind, Scenario
 from ..sim import _compiled as C
 from ..sim._drive_loop import drive_summary
-from ..sim.records import LoopSpec, MetricGrid, batch_outputs, has_drive, new_summaries
-from ..sim.spec import build_spec, diverged, half_step_reference, stack_specs
+from ..sim.records import (
+    LoopSpec,
+    MetricGrid,
+    Outputs,
+    Summaries,
+    batch_outputs,
+    has_drive,
+    new_outputs,
+    new_summaries,
+)
+from ..sim.spec import build_spec, diverged, half_step_reference
 from .errors import StudyError
 
 FloatArray = NDArray[np.float64]
 
-#: runs per call of ``run_batch`` unless told otherwise (the chunk a study appends at once)
+#: runs per call of :func:`run_jobs` unless told otherwise (the chunk a study appends at once)
 DEFAULT_CHUNK = 32
 
 #: the steady window's start [s] and the convergence tolerance [rad] of a study's metrics
@@ -82,7 +92,8 @@ class Outcome:
         return self.status == OK
 
 
-# the fields every run of one batch must share (they are scalars of run_batch)
+# the fields every run of one batch shares: its runs share one reference and metric grid,
+# and a study's chunk is one controller family on one loop
 _SHARED = (
     "robot",
     "trajectory",
@@ -145,9 +156,9 @@ def _check_shared(jobs: Sequence[Job]) -> Scenario:
     return first
 
 
-def batch_spec(jobs: Sequence[Job]) -> LoopSpec:
-    """The batch record of ``jobs``: each run's :func:`~deltarobot.sim.spec.build_spec`
-    (as ``simulate`` builds it) stacked on a run axis.
+def batch_specs(jobs: Sequence[Job]) -> list[LoopSpec]:
+    """Each job's loop specification, as ``simulate`` builds it
+    (:func:`~deltarobot.sim.spec.build_spec`), on one shared reference.
 
     Raises
     ------
@@ -160,7 +171,7 @@ def batch_spec(jobs: Sequence[Job]) -> LoopSpec:
         raise StudyError("a batch needs at least one run")
     first = _check_shared(jobs)
     ref = half_step_reference(first)
-    return stack_specs([build_spec(job.scenario, ref) for job in jobs])
+    return [build_spec(job.scenario, ref) for job in jobs]
 
 
 #: the series a batch keeps of each run when asked (``run_jobs(keep_series=True)``):
@@ -184,14 +195,14 @@ def _series(t: FloatArray, q_ref: FloatArray, p_ref: FloatArray, out: Any, i: in
 
 
 def run_jobs(jobs: Sequence[Job], keep_series: bool = False) -> list[Outcome]:
-    """Run ``jobs`` in one call of ``run_batch`` and return their outcomes, in order.
+    """Run ``jobs`` side by side and return their outcomes, in order.
 
     Parameters
     ----------
     jobs : sequence of Job
         Runs that share the fields listed in ``_SHARED`` and one controller family;
-        the chunk size is ``len(jobs)``. Each run's metrics are computed in the loop's
-        kernel right after it; no series are kept (memory ~ one run's series,
+        the chunk size is ``len(jobs)``. Each run's metrics are computed in a compiled
+        pass right after it; no series are kept (memory ~ one run's series,
         ``(N + 1) * (18 + nz) * 8`` bytes, per thread) unless ``keep_series``.
     keep_series : bool
         Keep every run's series (:data:`SERIES`) in its :class:`Outcome` (memory ~ one
@@ -223,29 +234,68 @@ def run_jobs(jobs: Sequence[Job], keep_series: bool = False) -> list[Outcome]:
         if keep_series
         else "run shorter runs or on fewer threads (NUMBA_NUM_THREADS)",
     )
-    spec = batch_spec(jobs)
+    specs = batch_specs(jobs)
     ref = half_step_reference(first)
     grid = MetricGrid(ref.t[::2].copy(), ref.p[::2].copy(), *_METRIC_WINDOW)
-    sums = new_summaries(len(jobs), spec.nz)
-    drive = has_drive(spec)
-    out = batch_outputs(spec.n_steps, spec.nz, len(jobs) if keep_series else 0, drive)
-    kernel = C.run_batch_drive if drive else C.run_batch
-    with first_call(kernel):
-        kernel(spec, grid, sums, out)
+    sums = new_summaries(len(jobs), specs[0].nz)
+    drive = any(has_drive(spec) for spec in specs)
+    n_steps, nz = specs[0].n_steps, specs[0].nz
+    out = batch_outputs(n_steps, nz, len(jobs), drive) if keep_series else None
+    _run_all(C.run_drive if drive else C.run_one, specs, grid, sums, out, drive)
     outcomes = []
     for i, job in enumerate(jobs):
         st = int(sums.status[i])
         if st != OK:
             step = int(sums.last_step[i])
-            err = diverged(job.scenario, st, step, sums.x_last[i], spec.h)
-            outcomes.append(Outcome(job.index, st, str(err), None, step * spec.h))
+            err = diverged(job.scenario, st, step, sums.x_last[i], specs[i].h)
+            outcomes.append(Outcome(job.index, st, str(err), None, step * specs[i].h))
             continue
         m = _metrics.from_vector(sums.metrics[i], grid.t_steady, grid.tol)
         if drive:
             summary = drive_summary(
-                spec.drive[i], sums.stats[i], sums.current_ends[i], spec.substeps
+                specs[i].drive, sums.stats[i], sums.current_ends[i], specs[i].substeps
             )
             m = _metrics.with_drive(m, summary, first.duration)
-        series = _series(grid.t, ref.q[::2], grid.p_ref, out, i, drive) if keep_series else None
+        series = None if out is None else _series(grid.t, ref.q[::2], grid.p_ref, out, i, drive)
         outcomes.append(Outcome(job.index, OK, "", m, first.duration, series))
     return outcomes
+
+
+def _run_all(
+    kernel: Any,
+    specs: Sequence[LoopSpec],
+    grid: MetricGrid,
+    sums: Summaries,
+    series: Outputs | None,
+    drive: bool,
+) -> None:
+    """``kernel(spec, out)`` and ``summarise`` into row ``b`` of ``sums`` for every run
+    ``b`` of ``specs``, on ``numba.get_num_threads()`` threads (the kernels release the
+    GIL), each run into its rows of ``series`` (a run axis) or, when None, a zeroed buffer
+    of its own. A first call that compiles runs alone, under the compile notice."""
+
+    def run(b: int) -> None:
+        spec = specs[b]
+        if series is None:
+            out = new_outputs(spec.n_steps, spec.nz, drive)
+        else:
+            out = Outputs(*(field[b] for field in series))
+        status, last_step = kernel(spec, out)
+        C.summarise(spec, out, grid, sums, b, status, last_step)
+
+    todo = range(len(specs))
+    if is_first_call(kernel) or is_first_call(C.summarise):
+        with first_call(kernel, C.summarise):
+            run(0)
+        todo = range(1, len(specs))
+    threads = min(numba.get_num_threads(), len(todo))
+    if threads <= 1:
+        for b in todo:
+            run(b)
+        return
+    pool = ThreadPoolExecutor(threads, thread_name_prefix="deltarobot-batch")
+    try:
+        for _ in pool.map(run, todo):
+            pass
+    finally:  # an interrupt: the queued runs are dropped, the running ones end
+        pool.shutdown(wait=True, cancel_futures=True)

@@ -2,7 +2,7 @@
 
 :func:`run_montecarlo` draws ``n`` runs of a scenario with the parameters ``--vary``
 makes uncertain (see :mod:`deltarobot.studies.sampling`), runs them on the batch engine
-(chunks of ``run_batch``, locally or on Ray), and writes into its folder
+(in chunks, locally or on Ray), and writes into its folder
 
 * ``study.json``: the definition (scenario, ``vary``, seed, n), checked on resume;
 * ``results.csv``: one row per run as it finishes (index, seed, status, reason,
