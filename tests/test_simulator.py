@@ -183,8 +183,8 @@ def test_simulate_compiles_on_a_short_copy_only_the_first_time(monkeypatch):
 
     sc = dataclasses.replace(load_scenario("thesis-circle"), duration=0.05)
     copies = []
-    real = simulator._short_copy
-    monkeypatch.setattr(simulator, "_short_copy", lambda s: copies.append(real(s)) or copies[-1])
+    real = simulator.short_copy
+    monkeypatch.setattr(simulator, "short_copy", lambda s: copies.append(real(s)) or copies[-1])
     for scenario in (sc, dataclasses.replace(sc, controller=PythonController(sc.controller))):
         simulate(scenario)  # compiles (or loads) on a copy unless this process did already
         assert all(c.duration == 2 * c.timing.control_period for c in copies)

@@ -1,7 +1,9 @@
 """The batch engine gives what ``simulate`` gives, run by run, for the sampled parameters."""
 
+import _thread
 import dataclasses
 import math
+import threading
 import time
 import tomllib
 
@@ -109,38 +111,82 @@ def test_runs_of_one_batch_must_share_the_shared_settings():
     assert run_jobs([Job(0, dataclasses.replace(base, duration=2.001))])[0].ok
 
 
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two threads")
 def test_a_batch_on_threads_equals_the_same_batch_on_one_thread():
-    """Runs on numba's threads (noise drawn from each thread's generator, seeded per run)
+    """Runs on two threads (noise drawn from each thread's generator, seeded per run)
     give bit for bit what the same runs give one after another."""
     base = dataclasses.replace(load_scenario("thesis-circle-digital"), duration=2.5)
     vary = parse_vary(["mass_scale=0.3", "noise_q=1e-4", "noise_dq=1e-3"])
     jobs = [Job(i, sample(base, vary, 5, i).scenario) for i in range(6)]
     threads = numba.get_num_threads()
-    numba.set_num_threads(1)
     try:
+        numba.set_num_threads(1)
         alone = run_jobs(jobs)
+        numba.set_num_threads(2)
+        side_by_side = run_jobs(jobs)
     finally:
         numba.set_num_threads(threads)
-    side_by_side = run_jobs(jobs)
     for a, b in zip(alone, side_by_side, strict=True):
         assert metric_values(a.metrics) == metric_values(b.metrics)
 
 
-def test_an_interrupted_batch_drops_its_queued_runs_and_raises():
-    """An interrupt in one run reaches the caller; the runs still queued never start."""
+def test_runs_with_and_without_a_drive_share_a_batch():
+    """Each run takes its own loop, as simulate() does: one with the drive chain and one in
+    torque mode give in one batch what each gives alone."""
+    drive = dataclasses.replace(load_scenario("thesis-circle-drive"), duration=2.5)
+    torque = dataclasses.replace(drive, drive=dr.Drive())
+    assert not drive.drive.ideal and torque.drive.ideal
+    outcomes = run_jobs([Job(0, drive), Job(1, torque)], keep_series=True)
+    for scenario, outcome in zip((drive, torque), outcomes, strict=True):
+        assert outcome.ok, outcome.reason
+        _assert_same_metrics(outcome.metrics, simulate(scenario).metrics)
+    assert "current" in outcomes[0].series
+    assert "current" not in outcomes[1].series
+
+
+def _stand_in_batch(monkeypatch, kernel, n=40):
+    """``_run_all`` over ``n`` runs with ``kernel`` in place of the compiled loop."""
     base = dataclasses.replace(load_scenario("thesis-circle"), duration=2.5)
-    specs = B.batch_specs([Job(i, base) for i in range(40)])
+    specs = B.batch_specs([Job(i, base) for i in range(n)])
+    monkeypatch.setattr(B.C, "loop_kernel", lambda spec: kernel)
+    sums = new_summaries(n, specs[0].nz)
+    grid = MetricGrid(np.zeros(2), np.zeros((2, 3)), 2.0, 5e-3)
+    B._run_all(specs, grid, sums, None)
+    return sums
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two threads")
+def test_an_interrupted_batch_drops_its_queued_runs_and_raises(monkeypatch):
+    """Ctrl-C while a batch runs reaches the caller; the runs still queued never start."""
     started = []
 
-    def kernel(spec, out):  # a stand-in loop of 50 ms a run: the second one is interrupted
+    def kernel(spec, out):  # a stand-in loop of 50 ms a run; Ctrl-C during the second
         started.append(spec)
         if len(started) == 2:
-            raise KeyboardInterrupt
+            _thread.interrupt_main()
         time.sleep(0.05)
         return 1, 0  # a kinematics status: summarise keeps no metrics
 
-    sums = new_summaries(len(specs), specs[0].nz)
-    grid = MetricGrid(np.zeros(2), np.zeros((2, 3)), 2.0, 5e-3)
-    with pytest.raises(KeyboardInterrupt):
-        B._run_all(kernel, specs, grid, sums, None, False)
-    assert len(started) < len(specs) // 2  # 40 runs of 50 ms on <= 2 threads: >= 1 s
+    threads = numba.get_num_threads()
+    try:
+        numba.set_num_threads(2)
+        with pytest.raises(KeyboardInterrupt):
+            _stand_in_batch(monkeypatch, kernel)
+    finally:
+        numba.set_num_threads(threads)
+    assert len(started) < 20  # 40 runs of 50 ms on 2 threads take 1 s
+
+
+def test_without_compiled_kernels_a_batch_runs_one_run_after_another(monkeypatch):
+    """Under NUMBA_DISABLE_JIT the loops are Python, drawing noise from NumPy's one
+    generator: the runs must not interleave, so they run in the calling thread."""
+    threads = []
+
+    def kernel(spec, out):
+        threads.append(threading.current_thread())
+        return 1, 0
+
+    monkeypatch.setattr(B.C, "run_one", lambda spec, out: None)  # a plain function
+    sums = _stand_in_batch(monkeypatch, kernel, n=6)
+    assert threads == [threading.current_thread()] * 6
+    assert list(sums.status) == [1] * 6

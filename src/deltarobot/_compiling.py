@@ -1,7 +1,8 @@
 """The first call of a compiled kernel: a notice while numba compiles, and its time.
 
 A kernel's first call in a process either loads it from the on-disk cache (under a
-second) or compiles it (10-15 s, once per machine and version; docs/guarantees.md).
+second) or compiles it (about 27 s for the loop on the 2-core development machine, once
+per machine and version; docs/guarantees.md).
 :func:`first_call` wraps such a call: when it lasts longer than :data:`NOTICE_AFTER_S`,
 one line on stderr says that the kernels are being compiled, and ends with the time it
 took. :func:`compile_seconds` is the total time of the calls that compiled, so that

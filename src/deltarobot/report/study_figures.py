@@ -10,6 +10,7 @@ shown in mrad, torques in N m, chattering in N m/s.
 from __future__ import annotations
 
 import math
+import textwrap
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -77,19 +78,20 @@ def _figure(**subplots: Any) -> tuple[Figure, Any]:
 #: margins [in] of a panel of :func:`_panel_grid`: room for its tick labels and axis
 #: label on the left and below, for its title above, and a gap on the right
 _PANEL_MARGINS = {"left": 0.75, "bottom": 0.55, "top": 0.35, "right": 0.2}
-#: extra room [in] above the panels for the figure's title and legend row
-_HEADER = 0.35
+#: heights [in] above the panels: of a line of the figure's title, of its legend's line
+_TITLE_LINE, _LEGEND_LINE = 0.25, 0.35
 
 
 def _panel_grid(
-    nrows: int, ncols: int, panel: tuple[float, float], header: bool
+    nrows: int, ncols: int, panel: tuple[float, float], header: float = 0.0
 ) -> tuple[Figure, Any]:
-    """A figure of ``nrows × ncols`` panels of ``panel`` = (width, height) [in] each,
-    laid out by fixed margins (:data:`_PANEL_MARGINS`) instead of matplotlib's tight
-    layout, which draws the figure an extra time to measure it: for the study figures,
-    whose labels have a known size, that halves the cost of saving them."""
+    """A figure of ``nrows × ncols`` panels of ``panel`` = (width, height) [in] each under
+    a ``header`` [in] for its title and legend, laid out by fixed margins
+    (:data:`_PANEL_MARGINS`) instead of matplotlib's tight layout, which draws the figure
+    an extra time to measure it: for the study figures, whose labels have a known size,
+    that halves the cost of saving them."""
     m = _PANEL_MARGINS
-    width, height = panel[0] * ncols, panel[1] * nrows + (_HEADER if header else 0.0)
+    width, height = panel[0] * ncols, panel[1] * nrows + header
     fig = Figure(figsize=(width, height))
     FigureCanvasAgg(fig)
     inner_w = panel[0] - m["left"] - m["right"]
@@ -98,11 +100,47 @@ def _panel_grid(
         left=m["left"] / width,
         right=1.0 - m["right"] / width,
         bottom=m["bottom"] / height,
-        top=1.0 - (m["top"] + (_HEADER if header else 0.0)) / height,
+        top=1.0 - (m["top"] + header) / height,
         wspace=(m["left"] + m["right"]) / inner_w,
         hspace=(m["bottom"] + m["top"]) / inner_h,
     )
     return fig, fig.subplots(nrows=nrows, ncols=ncols, squeeze=False)
+
+
+#: the width [in] of a character of a figure's title, taken generously, and of its legend
+_TITLE_CHAR, _LEGEND_WIDTH = 0.12, 2.0
+
+Legend = tuple[list[Any], list[str]]
+
+
+def _header_layout(title: str, legend: Legend | None, width: float) -> tuple[str, float, float]:
+    """How a figure ``width`` [in] wide heads its panels: the title wrapped to the width,
+    the header's height [in], and how far below its top the legend sits [in] (0: right
+    of a one-line title, or alone)."""
+    chars = max(12, int((width - _PANEL_MARGINS["left"] - _PANEL_MARGINS["right"]) / _TITLE_CHAR))
+    wrapped = textwrap.fill(title, chars) if title else ""
+    n_title = wrapped.count("\n") + 1 if wrapped else 0
+    title_height = _TITLE_LINE * n_title + (0.1 if n_title else 0.0)
+    if legend is None:
+        return wrapped, title_height, 0.0
+    if n_title == 0 or (n_title == 1 and _TITLE_CHAR * len(wrapped) + _LEGEND_WIDTH < width):
+        return wrapped, max(title_height, _LEGEND_LINE), 0.0
+    return wrapped, title_height + _LEGEND_LINE, title_height
+
+
+def _header(fig: Figure, title: str, legend: Legend | None) -> None:
+    """The figure's ``title`` (left) and ``legend`` (handles, labels; right) in the header
+    :func:`_header_layout` made room for."""
+    width, height = fig.get_size_inches()
+    wrapped, _, below = _header_layout(title, legend, width)
+    if wrapped:
+        x = _PANEL_MARGINS["left"] / width
+        fig.suptitle(wrapped, x=x, y=1.0 - 0.05 / height, ha="left", va="top")
+    if legend:
+        fig.legend(
+            *legend, loc="upper right", ncols=len(legend[1]), fontsize=8, frameon=False,
+            bbox_to_anchor=(1.0 - _PANEL_MARGINS["right"] / width, 1.0 - below / height),
+        )  # fmt: skip
 
 
 def save(fig: Figure, path: Path) -> Path:
@@ -137,10 +175,12 @@ def histograms(
 ) -> Figure:
     """One histogram per metric column over the finished runs, with p95 and worst marked."""
     nr, nc = _grid(len(columns))
-    fig, axes = _panel_grid(nr, nc, (4.2, 3.0), header=True)
-    for ax, col in zip(axes.flat, columns, strict=False):
-        scale, name = unit(col)
-        v = _values(rows, col) * scale
+    data = [_values(rows, col) * unit(col)[0] for col in columns]
+    marks = [Line2D([], [], color="C1", ls="--", lw=1), Line2D([], [], color="C3", lw=1)]
+    legend = (marks, ["p95", "worst"]) if any(v.size for v in data) else None
+    fig, axes = _panel_grid(nr, nc, (4.2, 3.0), _header_layout(title, legend, 4.2 * nc)[1])
+    for ax, col, v in zip(axes.flat, columns, data, strict=False):
+        name = unit(col)[1]
         if v.size:
             bins = min(40, max(5, int(math.sqrt(v.size)) + 1))
             ax.hist(v, bins=bins, color="C0", alpha=0.8, histtype="stepfilled")
@@ -153,18 +193,14 @@ def histograms(
         ax.grid(alpha=0.3)
     for ax in list(axes.flat)[len(columns) :]:
         ax.set_visible(False)
-    # one legend for every panel, in the header row, instead of one per panel
-    marks = [Line2D([], [], color="C1", ls="--", lw=1), Line2D([], [], color="C3", lw=1)]
-    fig.legend(marks, ["p95", "worst"], loc="upper right", ncols=2, fontsize=8, frameon=False)
-    if title:
-        fig.suptitle(title, x=0.02, ha="left")
+    _header(fig, title, legend)  # one legend for every panel, instead of one per panel
     return fig
 
 
 def boxplots(rows: Sequence[Mapping[str, Any]], groups: Mapping[str, Sequence[str]]) -> Figure:
     """Box plots (whiskers 5-95 %, worst as a dot) of groups of columns (e.g. per joint)."""
     nr, nc = _grid(len(groups))
-    fig, axes = _panel_grid(nr, nc, (4.2, 3.2), header=False)
+    fig, axes = _panel_grid(nr, nc, (4.2, 3.2))
     for ax, (group, cols) in zip(axes.flat, groups.items(), strict=False):
         scale, name = unit(cols[0])
         data = [_values(rows, c) * scale for c in cols]

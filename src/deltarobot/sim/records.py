@@ -198,7 +198,7 @@ def new_summaries(batch: int, nz: int) -> Summaries:
 
 def has_drive(spec: LoopSpec) -> bool:
     """Whether ``spec`` has the drive chain in the loop."""
-    return bool(np.any(np.asarray(spec.drive)[..., D_ACTIVE] != 0.0))
+    return bool(spec.drive[D_ACTIVE] != 0.0)
 
 
 class Scratch(NamedTuple):

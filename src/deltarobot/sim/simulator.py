@@ -158,7 +158,7 @@ def simulate(scenario: Scenario, reference: JointReference | None = None) -> Sim
     compile_start = time.perf_counter()
     if is_first_call(kernel):  # compile (or load) on a short copy: kept out of the loop time
         with first_call(kernel):
-            short = _short_copy(scenario)
+            short = short_copy(scenario)
             run_spec(short, build_spec(short, half_step_reference(short)))
     compile_time = time.perf_counter() - compile_start
     loop_start = time.perf_counter()
@@ -235,7 +235,7 @@ def _trajectory_name(scenario: Scenario) -> str:
         return type(scenario.trajectory).__name__
 
 
-def _short_copy(scenario: Scenario) -> Scenario:
+def short_copy(scenario: Scenario) -> Scenario:
     """``scenario`` shortened to two control periods or steps (the scenario itself where
     its time grid allows no such copy, e.g. a MuJoCo step that does not divide ``dt``)."""
     try:

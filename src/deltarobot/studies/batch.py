@@ -42,6 +42,7 @@ from ..sim.records import (
     new_outputs,
     new_summaries,
 )
+from ..sim.simulator import short_copy
 from ..sim.spec import build_spec, diverged, half_step_reference
 from .errors import StudyError
 
@@ -55,6 +56,9 @@ _METRIC_WINDOW = (_metrics.T_STEADY, _metrics.CONVERGENCE_TOL)
 
 #: loop status 0: finished
 OK = 0
+
+#: the metric grid of a warm-up call, which its status keeps ``summarise`` from reading
+_NO_GRID = MetricGrid(np.zeros(1), np.zeros((1, 3)), *_METRIC_WINDOW)
 
 
 @dataclass(frozen=True)
@@ -238,10 +242,12 @@ def run_jobs(jobs: Sequence[Job], keep_series: bool = False) -> list[Outcome]:
     ref = half_step_reference(first)
     grid = MetricGrid(ref.t[::2].copy(), ref.p[::2].copy(), *_METRIC_WINDOW)
     sums = new_summaries(len(jobs), specs[0].nz)
-    drive = any(has_drive(spec) for spec in specs)
-    n_steps, nz = specs[0].n_steps, specs[0].nz
-    out = batch_outputs(n_steps, nz, len(jobs), drive) if keep_series else None
-    _run_all(C.run_drive if drive else C.run_one, specs, grid, sums, out, drive)
+    drives = [has_drive(spec) for spec in specs]  # each run on its own loop, as simulate
+    out = None
+    if keep_series:
+        out = batch_outputs(specs[0].n_steps, specs[0].nz, len(jobs), any(drives))
+    _warm_up(jobs, specs)
+    _run_all(specs, grid, sums, out)
     outcomes = []
     for i, job in enumerate(jobs):
         st = int(sums.status[i])
@@ -251,51 +257,64 @@ def run_jobs(jobs: Sequence[Job], keep_series: bool = False) -> list[Outcome]:
             outcomes.append(Outcome(job.index, st, str(err), None, step * specs[i].h))
             continue
         m = _metrics.from_vector(sums.metrics[i], grid.t_steady, grid.tol)
-        if drive:
+        if drives[i]:
             summary = drive_summary(
                 specs[i].drive, sums.stats[i], sums.current_ends[i], specs[i].substeps
             )
             m = _metrics.with_drive(m, summary, first.duration)
-        series = None if out is None else _series(grid.t, ref.q[::2], grid.p_ref, out, i, drive)
+        series = None
+        if out is not None:
+            series = _series(grid.t, ref.q[::2], grid.p_ref, out, i, drives[i])
         outcomes.append(Outcome(job.index, OK, "", m, first.duration, series))
     return outcomes
 
 
+def _warm_up(jobs: Sequence[Job], specs: Sequence[LoopSpec]) -> None:
+    """Compile (or load from the cache) the loops that ``specs`` run and ``summarise`` on a
+    short copy of a run of each (as ``simulate`` does), under the compile notice, so that
+    compiling is kept out of the runs and no run waits for it alone."""
+    first_of: dict[Any, Scenario] = {}  # each loop the batch calls: the first run on it
+    for job, spec in zip(jobs, specs, strict=True):
+        first_of.setdefault(C.loop_kernel(spec), job.scenario)
+    if not any(is_first_call(k) for k in (*first_of, C.summarise)):
+        return
+    with first_call(*first_of, C.summarise):
+        for kernel, scenario in first_of.items():
+            short = short_copy(scenario)
+            spec = build_spec(short, half_step_reference(short))
+            out = new_outputs(spec.n_steps, spec.nz, has_drive(spec))
+            kernel(spec, out)
+            # as for a run that failed (status 1): summarise compiles whole, reads no grid
+            C.summarise(spec, out, _NO_GRID, new_summaries(1, spec.nz), 0, 1, 0)
+
+
 def _run_all(
-    kernel: Any,
-    specs: Sequence[LoopSpec],
-    grid: MetricGrid,
-    sums: Summaries,
-    series: Outputs | None,
-    drive: bool,
+    specs: Sequence[LoopSpec], grid: MetricGrid, sums: Summaries, series: Outputs | None
 ) -> None:
-    """``kernel(spec, out)`` and ``summarise`` into row ``b`` of ``sums`` for every run
-    ``b`` of ``specs``, on ``numba.get_num_threads()`` threads (the kernels release the
-    GIL), each run into its rows of ``series`` (a run axis) or, when None, a zeroed buffer
-    of its own. A first call that compiles runs alone, under the compile notice."""
+    """Each run ``b`` of ``specs`` on its loop (``loop_kernel``), then ``summarise`` into row
+    ``b`` of ``sums``, on ``numba.get_num_threads()`` threads (the kernels release the
+    GIL; one run after another with ``NUMBA_DISABLE_JIT=1``, where NumPy's one generator
+    would mix the runs' noise), each run into its rows of ``series`` (a run axis) or, when
+    None, a zeroed buffer of its own."""
 
     def run(b: int) -> None:
         spec = specs[b]
         if series is None:
-            out = new_outputs(spec.n_steps, spec.nz, drive)
+            out = new_outputs(spec.n_steps, spec.nz, has_drive(spec))
         else:
             out = Outputs(*(field[b] for field in series))
-        status, last_step = kernel(spec, out)
+        status, last_step = C.loop_kernel(spec)(spec, out)
         C.summarise(spec, out, grid, sums, b, status, last_step)
 
-    todo = range(len(specs))
-    if is_first_call(kernel) or is_first_call(C.summarise):
-        with first_call(kernel, C.summarise):
-            run(0)
-        todo = range(1, len(specs))
-    threads = min(numba.get_num_threads(), len(todo))
+    compiled = hasattr(C.run_one, "signatures")  # False under NUMBA_DISABLE_JIT
+    threads = min(numba.get_num_threads() if compiled else 1, len(specs))
     if threads <= 1:
-        for b in todo:
+        for b in range(len(specs)):
             run(b)
         return
     pool = ThreadPoolExecutor(threads, thread_name_prefix="deltarobot-batch")
     try:
-        for _ in pool.map(run, todo):
+        for _ in pool.map(run, range(len(specs))):
             pass
     finally:  # an interrupt: the queued runs are dropped, the running ones end
         pool.shutdown(wait=True, cancel_futures=True)

@@ -1,6 +1,6 @@
 """The time series a study keeps when asked (``--keep-series``): one ``.npz`` per run.
 
-A study keeps no series by default (each run's metrics are computed in the batch kernel
+A study keeps no series by default (each run's metrics are computed in a compiled pass
 right after it). With ``--keep-series`` (``montecarlo``, ``sweep``;
 ``LocalBackend(series_dir=...)`` in Python) each finished run's series (``batch.SERIES``,
 with a drive ``batch.DRIVE_SERIES``) are written, whole or not at all, to
