@@ -111,21 +111,17 @@ def test_runs_of_one_batch_must_share_the_shared_settings():
     assert run_jobs([Job(0, dataclasses.replace(base, duration=2.001))])[0].ok
 
 
-@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two threads")
-def test_a_batch_on_threads_equals_the_same_batch_on_one_thread():
+def test_a_batch_on_threads_equals_the_same_batch_on_one_thread(monkeypatch):
     """Runs on two threads (noise drawn from each thread's generator, seeded per run)
-    give bit for bit what the same runs give one after another."""
+    give bit for bit what the same runs give one after another (two batch threads even
+    on a one-core machine: the count is what numba reports)."""
     base = dataclasses.replace(load_scenario("thesis-circle-digital"), duration=2.5)
     vary = parse_vary(["mass_scale=0.3", "noise_q=1e-4", "noise_dq=1e-3"])
     jobs = [Job(i, sample(base, vary, 5, i).scenario) for i in range(6)]
-    threads = numba.get_num_threads()
-    try:
-        numba.set_num_threads(1)
-        alone = run_jobs(jobs)
-        numba.set_num_threads(2)
-        side_by_side = run_jobs(jobs)
-    finally:
-        numba.set_num_threads(threads)
+    monkeypatch.setattr(numba, "get_num_threads", lambda: 1)
+    alone = run_jobs(jobs)
+    monkeypatch.setattr(numba, "get_num_threads", lambda: 2)
+    side_by_side = run_jobs(jobs)
     for a, b in zip(alone, side_by_side, strict=True):
         assert metric_values(a.metrics) == metric_values(b.metrics)
 
@@ -155,7 +151,6 @@ def _stand_in_batch(monkeypatch, kernel, n=40):
     return sums
 
 
-@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two threads")
 def test_an_interrupted_batch_drops_its_queued_runs_and_raises(monkeypatch):
     """Ctrl-C while a batch runs reaches the caller; the runs still queued never start."""
     started = []
@@ -167,13 +162,9 @@ def test_an_interrupted_batch_drops_its_queued_runs_and_raises(monkeypatch):
         time.sleep(0.05)
         return 1, 0  # a kinematics status: summarise keeps no metrics
 
-    threads = numba.get_num_threads()
-    try:
-        numba.set_num_threads(2)
-        with pytest.raises(KeyboardInterrupt):
-            _stand_in_batch(monkeypatch, kernel)
-    finally:
-        numba.set_num_threads(threads)
+    monkeypatch.setattr(numba, "get_num_threads", lambda: 2)
+    with pytest.raises(KeyboardInterrupt):
+        _stand_in_batch(monkeypatch, kernel)
     assert len(started) < 20  # 40 runs of 50 ms on 2 threads take 1 s
 
 

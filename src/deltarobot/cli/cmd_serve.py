@@ -47,7 +47,7 @@ def _serve(args: argparse.Namespace) -> int:
         )
     print(
         f"deltarobot serve: one run of {scenario.name} to load the simulator "
-        "(the very first compiles its kernels, about 15 s)…",
+        "(the very first compiles its kernels, about 30 s)…",
         flush=True,
     )
     t0 = time.perf_counter()

@@ -117,13 +117,14 @@ def _header_layout(title: str, legend: Legend | None, width: float) -> tuple[str
     """How a figure ``width`` [in] wide heads its panels: the title wrapped to the width,
     the header's height [in], and how far below its top the legend sits [in] (0: right
     of a one-line title, or alone)."""
-    chars = max(12, int((width - _PANEL_MARGINS["left"] - _PANEL_MARGINS["right"]) / _TITLE_CHAR))
+    room = width - _PANEL_MARGINS["left"] - _PANEL_MARGINS["right"]  # [in]
+    chars = max(12, int(room / _TITLE_CHAR))
     wrapped = textwrap.fill(title, chars) if title else ""
     n_title = wrapped.count("\n") + 1 if wrapped else 0
     title_height = _TITLE_LINE * n_title + (0.1 if n_title else 0.0)
     if legend is None:
         return wrapped, title_height, 0.0
-    if n_title == 0 or (n_title == 1 and _TITLE_CHAR * len(wrapped) + _LEGEND_WIDTH < width):
+    if n_title == 0 or (n_title == 1 and _TITLE_CHAR * len(wrapped) + _LEGEND_WIDTH < room):
         return wrapped, max(title_height, _LEGEND_LINE), 0.0
     return wrapped, title_height + _LEGEND_LINE, title_height
 

@@ -23,7 +23,6 @@ from ..control import CompiledController
 from ..errors import DeltaRobotError
 from ..metrics import Metrics
 from ..scenarios import Scenario
-from ..sim.spec import build_spec, half_step_reference
 from .batch import Job, Outcome, check_batchable, run_jobs
 from .errors import StudyError, study_seed
 from .gains import check_keys, scenario_with_gains
@@ -324,31 +323,12 @@ def run_chunk(
             f"the series of {len(jobs)} runs of {first.timing.n_steps} steps",
             "run smaller chunks (--chunk) or shorter runs",
         )
-    outcomes = {o.index: o for o in _run_grouped(jobs, series_dir is not None)}
+    outcomes = {o.index: o for o in run_jobs(jobs, series_dir is not None)}
     if series_dir is not None:
         for outcome in outcomes.values():
             save_series(series_dir, outcome)
     drive = has_drive(plan)
     return [_row(p, outcomes.get(p.index), drive) for p in prepared]
-
-
-def _run_grouped(jobs: Sequence[Job], keep_series: bool = False) -> list[Outcome]:
-    """:func:`run_jobs` on ``jobs``, one batch per number of drive substeps.
-
-    With a drive, the loop's plant substeps per step follow from the gear's mode
-    (stiffness, rotor and link inertia), and a batch shares them; runs whose drive or
-    masses a study varies may differ in it. Each run's result is its own in any batch,
-    so splitting changes no number.
-    """
-    if all(job.scenario.drive.ideal for job in jobs):
-        return run_jobs(jobs, keep_series)
-    groups: dict[int, list[Job]] = {}
-    for job in jobs:
-        sc = job.scenario
-        groups.setdefault(build_spec(sc, half_step_reference(sc)).substeps, []).append(job)
-    if len(groups) == 1:
-        return run_jobs(jobs, keep_series)
-    return [o for group in groups.values() for o in run_jobs(group, keep_series)]
 
 
 def chunks(indices: Sequence[int], size: int) -> list[list[int]]:
