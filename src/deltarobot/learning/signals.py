@@ -21,6 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..scenarios import Scenario
+from ..sim._drive_loop import gear_deflections
 from ..sim.result import SimulationResult
 
 FloatArray = NDArray[np.float64]
@@ -55,9 +56,7 @@ def measured_angles(scenario: Scenario, result: SimulationResult, trial: int = 0
             held = np.empty_like(angle)  # the command held over the sample before
             held[0] = drive.efficiency * drive.ratio * drive.torque_constant * result.current[0]
             held[1:] = result.tau[::ratio][:-1]
-            angle -= held / drive.stiffness + 0.5 * drive.backlash * np.tanh(
-                held / scenario.gear_side_torque
-            )
+            angle -= gear_deflections(drive.params(), held, scenario.gear_side_torque)
     sensor = scenario.sensor
     if sensor.noise_q > 0.0:
         rng = np.random.default_rng([sensor.seed, trial])

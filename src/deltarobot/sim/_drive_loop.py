@@ -208,6 +208,17 @@ def gear_deflection(d, tau, side):
     return tau / d[D_STIFFNESS] + 0.5 * d[D_BACKLASH] * math.tanh(tau / side)
 
 
+@njit
+def gear_deflections(d, held, side):
+    """:func:`gear_deflection` of each torque of ``held`` (M, 3) [N m]: (M, 3) [rad], the
+    loop's own arithmetic, so that a log rebuilt from a run reads what the loop read."""
+    out = np.empty_like(held)
+    for i in range(held.shape[0]):
+        for j in range(held.shape[1]):
+            out[i, j] = gear_deflection(d, held[i, j], side)
+    return out
+
+
 @njit_kernel
 def drive_command(spec, w, ds):
     """The current command of each joint from the held torque command ``w.tau``, through

@@ -229,7 +229,7 @@ def run_jobs(jobs: Sequence[Job], keep_series: bool = False) -> list[Outcome]:
         return []
     first = jobs[0].scenario
     held = len(jobs) if keep_series else min(len(jobs), numba.get_num_threads())
-    drive_rows = any(not job.scenario.drive.ideal for job in jobs)  # series as long as q's
+    drive_rows = any(not job.scenario.drive.ideal for job in jobs)  # + current, voltage
     check_memory(  # before the reference: it alone is most of one run's bytes
         held * run_bytes(first.timing.n_steps, int(first.controller.n_states), drive_rows),
         f"{held} runs of {first.timing.n_steps} steps at once"
